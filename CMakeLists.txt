@@ -1,0 +1,97 @@
+cmake_minimum_required(VERSION 3.20)
+project(meshres VERSION 0.1.0 LANGUAGES CXX)
+
+# Project-wide settings live on targets; nothing is forced on a parent project.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MESHRES_BUILD_TESTS "Build the doctest suite" ON)
+option(MESHRES_BUILD_TOOLS "Build the meshres CLI, generators and benchmarks" ON)
+option(MESHRES_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(zstd REQUIRED)
+find_package(draco REQUIRED)
+find_package(TinyGLTF REQUIRED)
+
+add_library(meshres_warnings INTERFACE)
+target_compile_options(meshres_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(MESHRES_SANITIZE)
+  target_compile_options(meshres_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(meshres_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# ---- core library ------------------------------------------------------------
+add_library(meshres_core
+  # mesh
+  core/surface_mesh.cpp
+  core/mesh_builder.cpp
+  # io
+  core/io/atomic_file.cpp
+  core/io/mesh_io.cpp
+  core/io/read_obj.cpp
+  core/io/read_off.cpp
+  core/io/read_ply.cpp
+  core/io/read_stl.cpp
+  core/io/write_mesh.cpp
+  core/repair.cpp
+  # metrics
+  core/geometry/bvh.cpp
+  core/metrics/edge_stats.cpp
+  core/metrics/topology.cpp
+  core/metrics/quality.cpp
+  core/metrics/hausdorff.cpp
+  core/metrics/histogram_svg.cpp
+  # normalizer
+  core/normalize/shape_change.cpp
+  core/normalize/normalizer.cpp
+)
+target_include_directories(meshres_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(meshres_core PUBLIC cxx_std_20)
+target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE meshres_warnings)
+
+if(MESHRES_BUILD_TOOLS)
+  find_package(CLI11 REQUIRED)
+  # ---- synthetic data generators (the paper's four kinds of data) ----------
+  add_library(meshres_generators
+    tools/generators/cube.cpp
+    tools/generators/blob.cpp
+    tools/generators/range_image.cpp
+    tools/generators/terrain.cpp
+    tools/generators/sphere.cpp
+  )
+  target_include_directories(meshres_generators PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(meshres_generators PUBLIC meshres_core PRIVATE meshres_warnings)
+
+  # ---- the CLI --------------------------------------------------------------
+  add_executable(meshres
+    tools/meshres/main.cpp
+  )
+  target_link_libraries(meshres PRIVATE meshres_core meshres_generators CLI11::CLI11 meshres_warnings)
+
+  # ---- benchmarks -------------------------------------------------------------
+  add_executable(bench_normalize tools/bench/bench_normalize.cpp)
+  target_link_libraries(bench_normalize PRIVATE meshres_core meshres_generators meshres_warnings)
+endif()
+
+if(MESHRES_BUILD_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  add_executable(meshres_tests
+    tests/main.cpp
+    tests/test_surface_mesh.cpp
+    tests/test_io.cpp
+    tests/test_metrics.cpp
+    tests/test_generators.cpp
+    tests/test_normalizer.cpp
+    tests/test_shared_meshes.cpp
+    tests/test_cli.cpp
+  )
+  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_generators doctest::doctest meshres_warnings)
+  target_compile_definitions(meshres_tests PRIVATE
+    MESHRES_SHARED_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
+    MESHRES_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples"
+    MESHRES_CLI_PATH="$<TARGET_FILE:meshres>")
+  add_test(NAME meshres_tests COMMAND meshres_tests)
+endif()
