@@ -1,1 +1,133 @@
-// placeholder: filled in by its owner
+// Copyright meshres developers. MIT licence.
+// Indexed triangles -> halfedge mesh, by sorting directed edges (no hash
+// maps), so that a million-triangle mesh builds in a fraction of a second
+// and handle order is deterministic.
+
+#include "core/error.h"
+#include "core/surface_mesh.h"
+
+#include <algorithm>
+#include <string>
+
+namespace meshres {
+
+namespace {
+struct DirectedEdge
+{
+    std::uint64_t key; // (min << 32) | max
+    std::uint32_t corner; // 3*face + k, the halfedge from corner k to k+1
+};
+} // namespace
+
+SurfaceMesh build_surface_mesh(const IndexedMesh& in)
+{
+    const std::size_t nv = in.positions.size();
+    const std::size_t nf = in.triangles.size();
+    if (nf > (std::size_t(1) << 30) || nv > (std::size_t(1) << 31))
+        throw InvalidArgument("mesh too large for 32-bit handles");
+
+    std::vector<DirectedEdge> de;
+    de.reserve(3 * nf);
+    for (std::uint32_t f = 0; f < nf; ++f)
+    {
+        const Triangle& t = in.triangles[f];
+        for (unsigned k = 0; k < 3; ++k)
+        {
+            const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+            if (a >= nv || b >= nv)
+                throw InvalidArgument("face " + std::to_string(f) + " has an out-of-range vertex index");
+            if (a == b)
+                throw InvalidArgument("face " + std::to_string(f) + " repeats a vertex");
+            const std::uint64_t lo = std::min(a, b), hi = std::max(a, b);
+            de.push_back({(lo << 32) | hi, 3 * f + k});
+        }
+    }
+    std::sort(de.begin(), de.end(), [](const DirectedEdge& x, const DirectedEdge& y) {
+        return x.key != y.key ? x.key < y.key : x.corner < y.corner;
+    });
+
+    SurfaceMesh m;
+    m.reserve(nv, de.size(), nf);
+    for (const auto& p : in.positions)
+        m.add_vertex(p);
+    for (std::size_t f = 0; f < nf; ++f)
+        m.new_face();
+
+    // corner -> halfedge
+    std::vector<std::uint32_t> corner_he(3 * nf);
+    for (std::size_t i = 0; i < de.size();)
+    {
+        std::size_t j = i + 1;
+        while (j < de.size() && de[j].key == de[i].key)
+            ++j;
+        const auto lo = static_cast<std::uint32_t>(de[i].key >> 32);
+        const auto hi = static_cast<std::uint32_t>(de[i].key & 0xffffffffu);
+        if (j - i > 2)
+            throw InvalidArgument("non-manifold edge between vertices " + std::to_string(lo) + " and " +
+                                  std::to_string(hi));
+        const Halfedge h = m.new_edge(Vertex(lo), Vertex(hi)); // h: lo->hi
+        for (std::size_t k = i; k < j; ++k)
+        {
+            const std::uint32_t c = de[k].corner;
+            const std::uint32_t a = in.triangles[c / 3][c % 3];
+            const std::uint32_t hh = (a == lo) ? h.idx : (h.idx ^ 1u);
+            if (j - i == 2 && k == i + 1 && hh == corner_he[de[i].corner])
+                throw InvalidArgument("inconsistent orientation at edge between vertices " + std::to_string(lo) +
+                                      " and " + std::to_string(hi));
+            corner_he[c] = hh;
+        }
+        i = j;
+    }
+
+    // Face loops.
+    for (std::uint32_t f = 0; f < nf; ++f)
+    {
+        const std::uint32_t hs[3] = {corner_he[3 * f], corner_he[3 * f + 1], corner_he[3 * f + 2]};
+        for (unsigned k = 0; k < 3; ++k)
+        {
+            m.hface_[hs[k]] = f;
+            m.set_next(Halfedge(hs[k]), Halfedge(hs[(k + 1) % 3]));
+            m.vhe_[in.triangles[f][k]] = hs[k];
+        }
+        m.fhe_[f] = hs[2]; // so that face_vertices() starts at corner 0
+    }
+    corner_he = {};
+
+    // Boundary halfedges: each boundary vertex has exactly one outgoing one.
+    const std::size_t nh = m.halfedges_size();
+    std::vector<std::uint32_t> boundary_out(nv, Halfedge::invalid_index);
+    for (std::uint32_t h = 0; h < nh; ++h)
+    {
+        if (m.hface_[h] != Face::invalid_index)
+            continue;
+        const std::uint32_t from = m.hto_[h ^ 1u];
+        if (boundary_out[from] != Halfedge::invalid_index)
+            throw InvalidArgument("non-manifold vertex " + std::to_string(from) + " (several boundary gaps)");
+        boundary_out[from] = h;
+    }
+    for (std::uint32_t h = 0; h < nh; ++h)
+    {
+        if (m.hface_[h] != Face::invalid_index)
+            continue;
+        const std::uint32_t to = m.hto_[h];
+        m.set_next(Halfedge(h), Halfedge(boundary_out[to]));
+        m.vhe_[m.hto_[h ^ 1u]] = h;
+    }
+
+    // One fan per vertex: the rotation around v must visit all its halfedges.
+    std::vector<std::uint32_t> degree(nv, 0);
+    for (std::uint32_t h = 0; h < nh; ++h)
+        ++degree[m.hto_[h ^ 1u]];
+    for (std::uint32_t v = 0; v < nv; ++v)
+    {
+        if (m.vhe_[v] == Halfedge::invalid_index)
+            continue;
+        unsigned around = 0;
+        m.for_each_outgoing(Vertex(v), [&](Halfedge) { ++around; });
+        if (around != degree[v])
+            throw InvalidArgument("non-manifold vertex " + std::to_string(v) + " (several fans)");
+    }
+    return m;
+}
+
+} // namespace meshres

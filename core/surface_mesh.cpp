@@ -1,1 +1,406 @@
-// placeholder: filled in by its owner
+// Copyright meshres developers. MIT licence.
+// Halfedge triangle mesh: local operations and invariant checks.
+// The collapse/split bookkeeping follows the halfedge conventions of
+// pmp-library (Sieger & Botsch) and OpenMesh; the topology checks are the
+// link condition of Dey et al., "Topology preserving edge contraction" (1999).
+
+#include "core/surface_mesh.h"
+
+#include <algorithm>
+#include <string>
+
+namespace meshres {
+
+void SurfaceMesh::reserve(std::size_t vertices, std::size_t edges, std::size_t faces)
+{
+    vpos_.reserve(vertices);
+    vhe_.reserve(vertices);
+    vdel_.reserve(vertices);
+    hto_.reserve(2 * edges);
+    hnext_.reserve(2 * edges);
+    hprev_.reserve(2 * edges);
+    hface_.reserve(2 * edges);
+    edel_.reserve(edges);
+    fhe_.reserve(faces);
+    fdel_.reserve(faces);
+}
+
+Vertex SurfaceMesh::add_vertex(const Eigen::Vector3f& p)
+{
+    vpos_.push_back(p);
+    vhe_.push_back(Halfedge::invalid_index);
+    vdel_.push_back(0);
+    return Vertex(static_cast<std::uint32_t>(vpos_.size() - 1));
+}
+
+Halfedge SurfaceMesh::new_edge(Vertex a, Vertex b)
+{
+    const auto h = static_cast<std::uint32_t>(hto_.size());
+    hto_.push_back(b.idx);
+    hto_.push_back(a.idx);
+    for (int i = 0; i < 2; ++i)
+    {
+        hnext_.push_back(Halfedge::invalid_index);
+        hprev_.push_back(Halfedge::invalid_index);
+        hface_.push_back(Face::invalid_index);
+    }
+    edel_.push_back(0);
+    return Halfedge(h);
+}
+
+Face SurfaceMesh::new_face()
+{
+    fhe_.push_back(Halfedge::invalid_index);
+    fdel_.push_back(0);
+    return Face(static_cast<std::uint32_t>(fhe_.size() - 1));
+}
+
+unsigned SurfaceMesh::valence(Vertex v) const
+{
+    unsigned n = 0;
+    for_each_outgoing(v, [&](Halfedge) { ++n; });
+    return n;
+}
+
+Halfedge SurfaceMesh::find_halfedge(Vertex a, Vertex b) const
+{
+    Halfedge h0 = halfedge(a);
+    if (!h0.is_valid())
+        return {};
+    Halfedge h = h0;
+    do
+    {
+        if (to_vertex(h) == b)
+            return h;
+        h = cw_rotated(h);
+    } while (h != h0);
+    return {};
+}
+
+void SurfaceMesh::face_vertices(Face f, Vertex out[3]) const
+{
+    Halfedge h = halfedge(f);
+    out[0] = to_vertex(h);
+    h = next(h);
+    out[1] = to_vertex(h);
+    h = next(h);
+    out[2] = to_vertex(h);
+}
+
+double SurfaceMesh::edge_length(Edge e) const
+{
+    const Halfedge h = halfedge(e, 0);
+    return (point(to_vertex(h)) - point(from_vertex(h))).norm();
+}
+
+void SurfaceMesh::adjust_outgoing_halfedge(Vertex v)
+{
+    Halfedge h0 = halfedge(v);
+    if (!h0.is_valid())
+        return;
+    Halfedge h = h0;
+    do
+    {
+        if (is_boundary(h))
+        {
+            vhe_[v.idx] = h.idx;
+            return;
+        }
+        h = cw_rotated(h);
+    } while (h != h0);
+}
+
+bool SurfaceMesh::is_collapse_ok(Halfedge h) const
+{
+    const Halfedge o = opposite(h);
+    const Vertex v0 = to_vertex(o);
+    const Vertex v1 = to_vertex(h);
+    Vertex vl, vr;
+
+    if (!is_boundary(h))
+    {
+        const Halfedge h1 = next(h), h2 = next(h1);
+        vl = to_vertex(h1);
+        // Both other edges of the face on the boundary: the face is an ear
+        // whose collapse would leave a dangling edge.
+        if (is_boundary(opposite(h1)) && is_boundary(opposite(h2)))
+            return false;
+        // An interior valence-3 wing would be left with two faces on the
+        // same three vertices (a tetrahedron-like cap).
+        if (!is_boundary(vl) && valence(vl) <= 3)
+            return false;
+    }
+    if (!is_boundary(o))
+    {
+        const Halfedge o1 = next(o), o2 = next(o1);
+        vr = to_vertex(o1);
+        if (is_boundary(opposite(o1)) && is_boundary(opposite(o2)))
+            return false;
+        if (!is_boundary(vr) && valence(vr) <= 3)
+            return false;
+    }
+    if (vl == vr) // both invalid (isolated edge) or the same wing
+        return false;
+
+    // Merging two boundary vertices through an interior edge would pinch the
+    // surface into a non-manifold vertex (or join two boundary loops).
+    if (is_boundary(v0) && is_boundary(v1) && !is_boundary(h) && !is_boundary(o))
+        return false;
+
+    // Link condition: the only common neighbours of v0 and v1 are the wings.
+    bool ok = true;
+    for_each_outgoing(v0, [&](Halfedge hv) {
+        const Vertex w = to_vertex(hv);
+        if (ok && w != v1 && w != vl && w != vr && find_halfedge(w, v1).is_valid())
+            ok = false;
+    });
+    return ok;
+}
+
+void SurfaceMesh::substitute_halfedge(Halfedge keep, Halfedge removed)
+{
+    const Halfedge ro = opposite(removed);
+    const Halfedge rn = next(ro), rp = prev(ro);
+    const Face rf = face(ro);
+    set_next(rp, keep);
+    set_next(keep, rn);
+    hface_[keep.idx] = rf.idx;
+    if (rf.is_valid() && halfedge(rf) == ro)
+        fhe_[rf.idx] = keep.idx;
+}
+
+void SurfaceMesh::collapse(Halfedge h)
+{
+    const Halfedge o = opposite(h);
+    const Vertex v0 = to_vertex(o);
+    const Vertex v1 = to_vertex(h);
+    const Face fh = face(h), fo = face(o);
+    const Halfedge h1 = next(h), h2 = prev(h);
+    const Halfedge o1 = next(o), o2 = prev(o);
+    const Vertex vl = fh.is_valid() ? to_vertex(h1) : Vertex();
+    const Vertex vr = fo.is_valid() ? to_vertex(o1) : Vertex();
+
+    // Every halfedge that pointed at v0 now points at v1.
+    for_each_outgoing(v0, [&](Halfedge hv) { hto_[opposite(hv).idx] = v1.idx; });
+
+    if (fh.is_valid())
+    {
+        // Face (v0,v1,vl) degenerates: edge (vl,v0) disappears, (v1,vl) takes its place.
+        substitute_halfedge(h1, h2);
+        fdel_[fh.idx] = 1;
+        ++deleted_faces_;
+        delete_edge_(edge(h2));
+    }
+    else
+    {
+        set_next(prev(h), next(h)); // unlink h from its boundary loop
+    }
+    if (fo.is_valid())
+    {
+        // Face (v1,v0,vr) degenerates: edge (v0,vr) disappears, (vr,v1) stays.
+        substitute_halfedge(o2, o1);
+        fdel_[fo.idx] = 1;
+        ++deleted_faces_;
+        delete_edge_(edge(o1));
+    }
+    else
+    {
+        // Read next/prev now: the substitution above may have relinked them.
+        set_next(prev(o), next(o));
+    }
+    delete_edge_(edge(h));
+    vdel_[v0.idx] = 1;
+    ++deleted_vertices_;
+    vhe_[v0.idx] = Halfedge::invalid_index;
+
+    // Repoint vertices whose outgoing halfedge was deleted, then prefer
+    // boundary halfedges as the invariant demands.
+    vhe_[v1.idx] = h1.idx; // h1 leaves v1 whether fh was a face or a hole
+    adjust_outgoing_halfedge(v1);
+    if (vl.is_valid())
+    {
+        if (is_deleted(edge(halfedge(vl))))
+            vhe_[vl.idx] = opposite(h1).idx;
+        adjust_outgoing_halfedge(vl);
+    }
+    if (vr.is_valid())
+    {
+        if (is_deleted(edge(halfedge(vr))))
+            vhe_[vr.idx] = o2.idx;
+        adjust_outgoing_halfedge(vr);
+    }
+}
+
+Halfedge SurfaceMesh::split(Edge e, const Eigen::Vector3f& p)
+{
+    // Before: h = a->b with face (a,b,c); o = b->a with face (b,a,d).
+    const Halfedge h = halfedge(e, 0), o = halfedge(e, 1);
+    const Vertex b = to_vertex(h);
+    const Face fh = face(h), fo = face(o);
+    const Halfedge h1 = next(h), h2 = prev(h);
+    const Halfedge o1 = next(o), o2 = prev(o);
+    const bool b_pointed_at_o = halfedge(b) == o;
+
+    const Vertex m = add_vertex(p);
+    const Halfedge t = new_edge(m, b); // t = m->b, t^1 = b->m
+    const Halfedge tb = opposite(t);
+    hto_[h.idx] = m.idx; // h becomes a->m, o becomes m->a
+
+    if (fh.is_valid())
+    {
+        const Vertex c = to_vertex(h1);
+        const Halfedge s = new_edge(m, c); // s = m->c
+        const Halfedge sb = opposite(s);
+        const Face g = new_face();
+        // f: a->m, m->c, c->a
+        set_next(h, s);
+        set_next(s, h2);
+        hface_[s.idx] = fh.idx;
+        fhe_[fh.idx] = h.idx;
+        // g: m->b, b->c, c->m
+        set_next(t, h1);
+        set_next(h1, sb);
+        set_next(sb, t);
+        hface_[t.idx] = hface_[h1.idx] = hface_[sb.idx] = g.idx;
+        fhe_[g.idx] = t.idx;
+    }
+    else
+    {
+        // boundary: ... -> a->m (h) -> m->b (t) -> b->...
+        set_next(t, h1);
+        set_next(h, t);
+    }
+
+    if (fo.is_valid())
+    {
+        const Vertex d = to_vertex(o1);
+        const Halfedge r = new_edge(d, m); // r = d->m
+        const Halfedge rb = opposite(r);
+        const Face g = new_face();
+        // fo: m->a, a->d, d->m
+        set_next(o, o1);
+        set_next(o1, r);
+        set_next(r, o);
+        hface_[r.idx] = fo.idx;
+        fhe_[fo.idx] = o.idx;
+        // g: b->m, m->d, d->b
+        set_next(tb, rb);
+        set_next(rb, o2);
+        set_next(o2, tb);
+        hface_[tb.idx] = hface_[rb.idx] = g.idx;
+        hface_[o2.idx] = g.idx;
+        fhe_[g.idx] = tb.idx;
+    }
+    else
+    {
+        // boundary: ... -> b->m (tb) -> m->a (o) -> a->...
+        set_next(o2, tb);
+        set_next(tb, o);
+    }
+
+    vhe_[m.idx] = t.idx;
+    adjust_outgoing_halfedge(m);
+    if (b_pointed_at_o)
+        vhe_[b.idx] = tb.idx; // o no longer leaves b
+    return t;
+}
+
+IndexedMesh SurfaceMesh::to_indexed() const
+{
+    IndexedMesh out;
+    std::vector<std::uint32_t> remap(vpos_.size(), Vertex::invalid_index);
+    out.positions.reserve(n_vertices());
+    for (std::uint32_t i = 0; i < vpos_.size(); ++i)
+    {
+        if (vdel_[i] || vhe_[i] == Halfedge::invalid_index)
+            continue;
+        remap[i] = static_cast<std::uint32_t>(out.positions.size());
+        out.positions.push_back(vpos_[i]);
+    }
+    out.triangles.reserve(n_faces());
+    for (std::uint32_t f = 0; f < fhe_.size(); ++f)
+    {
+        if (fdel_[f])
+            continue;
+        Vertex v[3];
+        face_vertices(Face(f), v);
+        out.triangles.push_back({remap[v[0].idx], remap[v[1].idx], remap[v[2].idx]});
+    }
+    return out;
+}
+
+bool SurfaceMesh::is_valid(std::string* why) const
+{
+    auto fail = [&](const std::string& s) {
+        if (why)
+            *why = s;
+        return false;
+    };
+    for (std::uint32_t hi = 0; hi < hto_.size(); ++hi)
+    {
+        if (edel_[hi >> 1])
+            continue;
+        const Halfedge h(hi);
+        const Halfedge n = next(h);
+        if (!n.is_valid() || n.idx >= hto_.size() || edel_[n.idx >> 1])
+            return fail("halfedge " + std::to_string(hi) + " has a bad next");
+        if (prev(n) != h)
+            return fail("halfedge " + std::to_string(hi) + ": prev(next) mismatch");
+        if (from_vertex(n) != to_vertex(h))
+            return fail("halfedge " + std::to_string(hi) + ": next does not start at to_vertex");
+        if (is_deleted(to_vertex(h)))
+            return fail("halfedge " + std::to_string(hi) + " points at a deleted vertex");
+        if (face(h) != face(n))
+            return fail("halfedge " + std::to_string(hi) + ": face differs from next's");
+        if (face(h).is_valid())
+        {
+            if (is_deleted(face(h)))
+                return fail("halfedge " + std::to_string(hi) + " in a deleted face");
+            if (next(next(next(h))) != h)
+                return fail("face of halfedge " + std::to_string(hi) + " is not a triangle");
+        }
+        if (to_vertex(h) == from_vertex(h))
+            return fail("halfedge " + std::to_string(hi) + " is a loop");
+    }
+    std::vector<unsigned> out_degree(vpos_.size(), 0);
+    for (std::uint32_t hi = 0; hi < hto_.size(); ++hi)
+        if (!edel_[hi >> 1])
+            ++out_degree[hto_[hi ^ 1u]];
+    for (std::uint32_t vi = 0; vi < vpos_.size(); ++vi)
+    {
+        const Vertex v(vi);
+        if (vdel_[vi] || is_isolated(v))
+            continue;
+        const Halfedge h = halfedge(v);
+        if (edel_[h.idx >> 1] || from_vertex(h) != v)
+            return fail("vertex " + std::to_string(vi) + " has a bad outgoing halfedge");
+        unsigned around = 0, boundary = 0;
+        std::string dup;
+        for_each_outgoing(v, [&](Halfedge hv) {
+            ++around;
+            boundary += is_boundary(hv) ? 1 : 0;
+        });
+        if (around != out_degree[vi])
+            return fail("vertex " + std::to_string(vi) + " is non-manifold (several fans)");
+        if (boundary > 1)
+            return fail("vertex " + std::to_string(vi) + " has several boundary gaps");
+        if (boundary == 1 && !is_boundary(h))
+            return fail("boundary vertex " + std::to_string(vi) + " does not store its boundary halfedge");
+        std::vector<std::uint32_t> nbrs;
+        for_each_outgoing(v, [&](Halfedge hv) { nbrs.push_back(to_vertex(hv).idx); });
+        std::sort(nbrs.begin(), nbrs.end());
+        if (std::adjacent_find(nbrs.begin(), nbrs.end()) != nbrs.end())
+            return fail("vertex " + std::to_string(vi) + " has a duplicate edge");
+    }
+    for (std::uint32_t fi = 0; fi < fhe_.size(); ++fi)
+    {
+        if (fdel_[fi])
+            continue;
+        const Halfedge h = halfedge(Face(fi));
+        if (edel_[h.idx >> 1] || face(h) != Face(fi))
+            return fail("face " + std::to_string(fi) + " has a bad halfedge");
+    }
+    return true;
+}
+
+} // namespace meshres

@@ -1,1 +1,228 @@
-// placeholder: filled in by its owner
+// Halfedge mesh: construction, local operations and their invariants under
+// long random sequences of splits and collapses (adversarial for the
+// bookkeeping: boundaries, low valence, tiny components).
+
+#include "core/error.h"
+#include "core/surface_mesh.h"
+
+#include <doctest/doctest.h>
+
+#include <cstdint>
+#include <string>
+
+using namespace meshres;
+
+namespace {
+
+IndexedMesh grid(int n, int m)
+{
+    IndexedMesh g;
+    for (int j = 0; j <= m; ++j)
+        for (int i = 0; i <= n; ++i)
+            g.positions.emplace_back(float(i), float(j), 0.0f);
+    auto id = [&](int i, int j) { return std::uint32_t(j * (n + 1) + i); };
+    for (int j = 0; j < m; ++j)
+        for (int i = 0; i < n; ++i)
+        {
+            g.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            g.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    return g;
+}
+
+IndexedMesh octahedron()
+{
+    IndexedMesh o;
+    o.positions = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    o.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    return o;
+}
+
+// Euler characteristic and boundary-loop count from the halfedge structure.
+struct Topo
+{
+    long euler;
+    int loops;
+};
+Topo topo(const SurfaceMesh& m)
+{
+    long v = 0;
+    for (std::uint32_t i = 0; i < m.vertices_size(); ++i)
+        if (!m.is_deleted(Vertex(i)) && !m.is_isolated(Vertex(i)))
+            ++v;
+    std::vector<char> seen(m.halfedges_size(), 0);
+    int loops = 0;
+    for (std::uint32_t h = 0; h < m.halfedges_size(); ++h)
+    {
+        if (m.is_deleted(SurfaceMesh::edge(Halfedge(h))) || !m.is_boundary(Halfedge(h)) || seen[h])
+            continue;
+        ++loops;
+        Halfedge x(h);
+        do
+        {
+            seen[x.idx] = 1;
+            x = m.next(x);
+        } while (x != Halfedge(h));
+    }
+    return {v - long(m.n_edges()) + long(m.n_faces()), loops};
+}
+
+std::uint64_t splitmix(std::uint64_t& s)
+{
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
+{
+    const Topo t0 = topo(m);
+    std::string why;
+    for (int s = 0; s < steps; ++s)
+    {
+        const auto e = Edge(std::uint32_t(splitmix(seed) % m.edges_size()));
+        if (m.is_deleted(e))
+            continue;
+        if (splitmix(seed) % 2)
+        {
+            const Halfedge h = SurfaceMesh::halfedge(e, unsigned(splitmix(seed) % 2));
+            if (m.is_collapse_ok(h))
+            {
+                const Vertex keep = m.to_vertex(h);
+                m.collapse(h);
+                REQUIRE(!m.is_deleted(keep));
+            }
+        }
+        else
+        {
+            const Halfedge h = SurfaceMesh::halfedge(e, 0);
+            const Eigen::Vector3f p = 0.5f * (m.position(m.to_vertex(h)) + m.position(m.from_vertex(h)));
+            m.split(e, p);
+        }
+        if (s % 97 == 0 || s == steps - 1)
+        {
+            INFO("step " << s << ": " << why);
+            REQUIRE(m.is_valid(&why));
+            const Topo t = topo(m);
+            REQUIRE(t.euler == t0.euler);
+            REQUIRE(t.loops == t0.loops);
+        }
+    }
+}
+
+} // namespace
+
+TEST_SUITE("mesh")
+{
+    TEST_CASE("build: grid has the expected halfedge structure")
+    {
+        const SurfaceMesh m = build_surface_mesh(grid(4, 3));
+        std::string why;
+        REQUIRE_MESSAGE(m.is_valid(&why), why);
+        CHECK(m.n_faces() == 24);
+        const Topo t = topo(m);
+        CHECK(t.euler == 1);
+        CHECK(t.loops == 1);
+        // Corner vertex 0 is on the boundary with valence 2 (edges to 1 and to 5) + diagonal
+        CHECK(m.is_boundary(Vertex(0)));
+        CHECK(m.valence(Vertex(0)) == 3);
+        CHECK(!m.is_boundary(Vertex(6)));
+        CHECK(m.valence(Vertex(6)) == 6);
+    }
+
+    TEST_CASE("build: refuses non-manifold and inconsistent input")
+    {
+        IndexedMesh fin;
+        fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+        fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+        CHECK_THROWS_AS(build_surface_mesh(fin), InvalidArgument);
+
+        IndexedMesh flip;
+        flip.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+        flip.triangles = {{0, 1, 2}, {1, 2, 3}}; // edge 1->2 used twice in the same direction
+        CHECK_THROWS_AS(build_surface_mesh(flip), InvalidArgument);
+
+        IndexedMesh bowtie;
+        bowtie.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
+        bowtie.triangles = {{0, 1, 2}, {0, 3, 4}};
+        CHECK_THROWS_AS(build_surface_mesh(bowtie), InvalidArgument);
+
+        IndexedMesh bad;
+        bad.positions = {{0, 0, 0}};
+        bad.triangles = {{0, 1, 2}};
+        CHECK_THROWS_AS(build_surface_mesh(bad), InvalidArgument);
+    }
+
+    TEST_CASE("collapse refuses topology changes")
+    {
+        // A single triangle: any collapse would destroy the component.
+        IndexedMesh tri;
+        tri.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+        tri.triangles = {{0, 1, 2}};
+        const SurfaceMesh t = build_surface_mesh(tri);
+        for (std::uint32_t h = 0; h < t.halfedges_size(); ++h)
+            CHECK(!t.is_collapse_ok(Halfedge(h)));
+
+        // Tetrahedron: every collapse would leave a double-sided triangle.
+        IndexedMesh tet;
+        tet.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+        tet.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
+        const SurfaceMesh m = build_surface_mesh(tet);
+        for (std::uint32_t h = 0; h < m.halfedges_size(); ++h)
+            CHECK(!m.is_collapse_ok(Halfedge(h)));
+
+        // A square with a triangular hole in the middle: collapsing a hole edge closes the hole.
+        IndexedMesh ring;
+        ring.positions = {{0, 0, 0}, {3, 0, 0}, {3, 3, 0}, {0, 3, 0}, {1, 1, 0}, {2, 1, 0}, {1.5f, 2, 0}};
+        ring.triangles = {{0, 1, 5}, {0, 5, 4}, {1, 2, 5}, {5, 2, 6}, {2, 3, 6}, {3, 0, 4}, {3, 4, 6}};
+        const SurfaceMesh r = build_surface_mesh(ring);
+        REQUIRE(r.is_valid());
+        REQUIRE(topo(r).loops == 2);
+        const Halfedge hole = r.find_halfedge(Vertex(4), Vertex(5));
+        REQUIRE(hole.is_valid());
+        CHECK(!r.is_collapse_ok(hole));
+        CHECK(!r.is_collapse_ok(SurfaceMesh::opposite(hole)));
+        // An interior edge joining the outer and the inner boundary must not collapse.
+        const Halfedge bridge = r.find_halfedge(Vertex(0), Vertex(4));
+        REQUIRE(bridge.is_valid());
+        CHECK(!r.is_collapse_ok(bridge));
+    }
+
+    TEST_CASE("split interior and boundary edges")
+    {
+        SurfaceMesh m = build_surface_mesh(grid(1, 1));
+        const std::size_t f0 = m.n_faces();
+        // the diagonal (interior) and one boundary edge
+        const Halfedge diag = m.find_halfedge(Vertex(0), Vertex(3));
+        REQUIRE(diag.is_valid());
+        m.split(SurfaceMesh::edge(diag), {0.5f, 0.5f, 0});
+        CHECK(m.n_faces() == f0 + 2);
+        const Halfedge side = m.find_halfedge(Vertex(0), Vertex(1));
+        m.split(SurfaceMesh::edge(side), {0.5f, 0, 0});
+        CHECK(m.n_faces() == f0 + 3);
+        std::string why;
+        CHECK_MESSAGE(m.is_valid(&why), why);
+        CHECK(topo(m).loops == 1);
+        CHECK(topo(m).euler == 1);
+    }
+
+    TEST_CASE("random split/collapse sequences keep every invariant")
+    {
+        for (std::uint64_t seed = 1; seed <= 6; ++seed)
+        {
+            SurfaceMesh g = build_surface_mesh(grid(6, 5));
+            random_ops(g, 3000, seed);
+            SurfaceMesh o = build_surface_mesh(octahedron());
+            random_ops(o, 3000, seed * 7919);
+        }
+    }
+
+    TEST_CASE("to_indexed round trip")
+    {
+        const IndexedMesh in = grid(3, 3);
+        const IndexedMesh out = build_surface_mesh(in).to_indexed();
+        CHECK(out.positions == in.positions);
+        CHECK(out.triangles == in.triangles);
+    }
+}

@@ -1,0 +1,183 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// Halfedge triangle mesh with typed handles over structure-of-arrays storage,
+/// in the style of pmp-library's SurfaceMesh:
+///  - the two halfedges of edge e are 2e and 2e+1, so opposite(h) = h ^ 1;
+///  - a vertex stores an outgoing halfedge, and a boundary vertex stores its
+///    outgoing *boundary* halfedge (one whose face is invalid);
+///  - boundary halfedges are linked by next/prev around each hole.
+/// Removal only marks elements deleted, so handles stay valid during a run of
+/// local operations; `to_indexed()` compacts.
+
+#include "core/indexed_mesh.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace meshres {
+
+/// Base of the typed handles: a 32-bit index, invalid = 0xffffffff.
+template <class Tag>
+struct Handle
+{
+    static constexpr std::uint32_t invalid_index = 0xffffffffu;
+    std::uint32_t idx = invalid_index;
+
+    constexpr Handle() = default;
+    constexpr explicit Handle(std::uint32_t i) : idx(i) {}
+    constexpr bool is_valid() const { return idx != invalid_index; }
+    constexpr friend bool operator==(Handle a, Handle b) { return a.idx == b.idx; }
+    constexpr friend bool operator!=(Handle a, Handle b) { return a.idx != b.idx; }
+    constexpr friend bool operator<(Handle a, Handle b) { return a.idx < b.idx; }
+};
+
+using Vertex = Handle<struct VertexTag>;
+using Halfedge = Handle<struct HalfedgeTag>;
+using Edge = Handle<struct EdgeTag>;
+using Face = Handle<struct FaceTag>;
+
+/// A manifold, consistently oriented triangle mesh, possibly with boundary.
+class SurfaceMesh
+{
+public:
+    // ---- sizes ------------------------------------------------------------
+    /// Sizes of the handle ranges, deleted elements included.
+    std::size_t vertices_size() const { return vpos_.size(); }
+    std::size_t halfedges_size() const { return hto_.size(); }
+    std::size_t edges_size() const { return hto_.size() / 2; }
+    std::size_t faces_size() const { return fhe_.size(); }
+
+    /// Counts of live elements.
+    std::size_t n_vertices() const { return vpos_.size() - deleted_vertices_; }
+    std::size_t n_edges() const { return edges_size() - deleted_edges_; }
+    std::size_t n_faces() const { return fhe_.size() - deleted_faces_; }
+
+    // ---- construction -----------------------------------------------------
+    void reserve(std::size_t vertices, std::size_t edges, std::size_t faces);
+    Vertex add_vertex(const Eigen::Vector3f& p);
+    /// Allocates an edge (two halfedges) from a to b; connectivity is the caller's.
+    Halfedge new_edge(Vertex a, Vertex b);
+    Face new_face();
+
+    // ---- connectivity -----------------------------------------------------
+    Vertex to_vertex(Halfedge h) const { return Vertex(hto_[h.idx]); }
+    Vertex from_vertex(Halfedge h) const { return Vertex(hto_[h.idx ^ 1u]); }
+    Halfedge next(Halfedge h) const { return Halfedge(hnext_[h.idx]); }
+    Halfedge prev(Halfedge h) const { return Halfedge(hprev_[h.idx]); }
+    static Halfedge opposite(Halfedge h) { return Halfedge(h.idx ^ 1u); }
+    static Edge edge(Halfedge h) { return Edge(h.idx >> 1); }
+    static Halfedge halfedge(Edge e, unsigned i) { return Halfedge((e.idx << 1) | i); }
+    Face face(Halfedge h) const { return Face(hface_[h.idx]); }
+    Halfedge halfedge(Vertex v) const { return Halfedge(vhe_[v.idx]); }
+    Halfedge halfedge(Face f) const { return Halfedge(fhe_[f.idx]); }
+    /// Next outgoing halfedge around from_vertex(h) (clockwise).
+    Halfedge cw_rotated(Halfedge h) const { return next(opposite(h)); }
+    /// Previous outgoing halfedge around from_vertex(h) (counter-clockwise).
+    Halfedge ccw_rotated(Halfedge h) const { return opposite(prev(h)); }
+
+    bool is_boundary(Halfedge h) const { return !face(h).is_valid(); }
+    bool is_boundary(Edge e) const { return is_boundary(halfedge(e, 0)) || is_boundary(halfedge(e, 1)); }
+    bool is_boundary(Vertex v) const
+    {
+        Halfedge h = halfedge(v);
+        return !(h.is_valid() && face(h).is_valid());
+    }
+    bool is_isolated(Vertex v) const { return !halfedge(v).is_valid(); }
+
+    bool is_deleted(Vertex v) const { return vdel_[v.idx] != 0; }
+    bool is_deleted(Edge e) const { return edel_[e.idx] != 0; }
+    bool is_deleted(Face f) const { return fdel_[f.idx] != 0; }
+
+    /// Number of edges incident to v.
+    unsigned valence(Vertex v) const;
+    /// The halfedge from a to b, or invalid.
+    Halfedge find_halfedge(Vertex a, Vertex b) const;
+    /// The three vertices of a triangle, in order.
+    void face_vertices(Face f, Vertex out[3]) const;
+
+    /// Calls fn(Halfedge) for each outgoing halfedge of v.
+    template <class Fn>
+    void for_each_outgoing(Vertex v, Fn&& fn) const
+    {
+        Halfedge h0 = halfedge(v);
+        if (!h0.is_valid())
+            return;
+        Halfedge h = h0;
+        do
+        {
+            fn(h);
+            h = cw_rotated(h);
+        } while (h != h0);
+    }
+
+    // ---- geometry ---------------------------------------------------------
+    const Eigen::Vector3f& position(Vertex v) const { return vpos_[v.idx]; }
+    void set_position(Vertex v, const Eigen::Vector3f& p) { vpos_[v.idx] = p; }
+    Eigen::Vector3d point(Vertex v) const { return vpos_[v.idx].cast<double>(); }
+    double edge_length(Edge e) const;
+    const std::vector<Eigen::Vector3f>& positions() const { return vpos_; }
+
+    // ---- local operations -------------------------------------------------
+    /// Whether collapsing h (from_vertex(h) into to_vertex(h)) keeps the mesh a
+    /// manifold of the same topology: the link condition, no closing of a
+    /// hole or bridging of two boundary points through the interior, no
+    /// collapse of a triangle component or tetrahedron-like valence-3 wings.
+    bool is_collapse_ok(Halfedge h) const;
+
+    /// Collapses h: from_vertex(h) is deleted, to_vertex(h) is kept.
+    /// \pre is_collapse_ok(h). The caller sets the kept vertex's position.
+    void collapse(Halfedge h);
+
+    /// Splits edge e at point p: one new vertex, and two new faces (one on a
+    /// boundary edge). The new vertex's outgoing halfedge is returned,
+    /// pointing at to_vertex of halfedge(e,0) before the split.
+    Halfedge split(Edge e, const Eigen::Vector3f& p);
+
+    /// Live mesh as a compact indexed mesh; vertex and face order follow
+    /// handle order, isolated vertices are dropped.
+    IndexedMesh to_indexed() const;
+
+    /// Verifies every connectivity invariant; returns false and fills `why`
+    /// on the first violation. Linear time; for tests and debug checks.
+    bool is_valid(std::string* why = nullptr) const;
+
+private:
+    void set_next(Halfedge h, Halfedge n)
+    {
+        hnext_[h.idx] = n.idx;
+        hprev_[n.idx] = h.idx;
+    }
+    void adjust_outgoing_halfedge(Vertex v);
+    /// Replaces, in its face loop, opposite(removed) by keep; used when a
+    /// triangle degenerates into a two-edge loop during collapse.
+    void substitute_halfedge(Halfedge keep, Halfedge removed);
+    void delete_edge_(Edge e)
+    {
+        edel_[e.idx] = 1;
+        ++deleted_edges_;
+    }
+
+    std::vector<Eigen::Vector3f> vpos_;
+    std::vector<std::uint32_t> vhe_;
+    std::vector<std::uint32_t> hto_, hnext_, hprev_, hface_;
+    std::vector<std::uint32_t> fhe_;
+    std::vector<std::uint8_t> vdel_, edel_, fdel_;
+    std::size_t deleted_vertices_ = 0, deleted_edges_ = 0, deleted_faces_ = 0;
+
+    friend SurfaceMesh build_surface_mesh(const IndexedMesh&);
+};
+
+/// Builds the halfedge mesh from an indexed mesh.
+/// \pre the mesh satisfies the postcondition of `repair()`: every edge is used
+///      by at most two faces with opposite orientation, every vertex's faces
+///      form one fan, no face repeats a vertex.
+/// \throws InvalidArgument naming the first violation (out-of-range index,
+///         non-manifold edge or vertex, inconsistent orientation).
+/// Deterministic: handles follow the input order (edges by sorted vertex pair).
+SurfaceMesh build_surface_mesh(const IndexedMesh& mesh);
+
+} // namespace meshres
