@@ -1,1 +1,290 @@
-// placeholder: filled in by its owner
+// Copyright meshres developers. MIT licence.
+// Length normalization: the priority-queue loop of Johnson & Hebert 1998,
+// Figure 4, with the accumulated shape change of §2.5 kept per face as a
+// rigorous bound (see normalizer.h) and lazy re-evaluation: an edge whose
+// EdgeStar changed is re-queued with a lower bound of its key and measured
+// only when it reaches the top, which keeps the pop order exact while most
+// invalidated edges are never measured twice.
+
+#include "core/normalize/normalizer.h"
+
+#include "core/error.h"
+#include "core/normalize/edge_queue.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace meshres {
+
+double edge_length_weight(double length, double resolution, double spread)
+{
+    const double d = (length - resolution) / spread;
+    return std::exp(-d * d);
+}
+
+namespace {
+
+class Normalizer
+{
+public:
+    Normalizer(SurfaceMesh& mesh, const NormalizeOptions& opt) : m_(mesh), opt_(opt)
+    {
+        lmin_ = opt.resolution - 0.5 * opt.spread;
+        lmax_ = opt.resolution + 0.5 * opt.spread;
+        rules_ = opt.collapse;
+        if (opt.collapse_keeps_edges_below_max)
+            rules_.max_new_edge_length = std::min(rules_.max_new_edge_length, lmax_);
+        cap_ = opt.max_operations ? opt.max_operations : 8 * m_.n_edges() + 1024;
+    }
+
+    NormalizeReport run()
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        face_bound_.assign(m_.faces_size(), 0.0);
+        grow_edges();
+        heap_.reserve(m_.edges_size());
+        for (std::uint32_t e = 0; e < m_.edges_size(); ++e)
+            if (!m_.is_deleted(Edge(e)))
+                update_edge(e);
+
+        std::size_t ops = 0;
+        while (!heap_.empty())
+        {
+            if (ops >= cap_)
+            {
+                report_.operation_cap_reached = true;
+                break;
+            }
+            const EdgeKey key = heap_.pop();
+            const Edge e(key.edge);
+            const double l = m_.edge_length(e);
+            if (l >= lmin_ && l <= lmax_)
+                continue;
+            if (l > lmax_)
+            {
+                split(e);
+                ++ops;
+            }
+            else if (dirty_[e.idx])
+            {
+                measure(e, l);
+                continue;
+            }
+            else if (!m_.is_collapse_ok(SurfaceMesh::halfedge(e, cand_[e.idx].direction)))
+            {
+                // A wing's valence can drop without the edge's star changing.
+                measure(e, l);
+                continue;
+            }
+            else
+            {
+                collapse(e);
+                ++ops;
+            }
+            if (opt_.progress && (ops & 0xffff) == 0)
+                opt_.progress(ops, heap_.size());
+        }
+        report_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return report_;
+    }
+
+private:
+    double weight(double l) const { return edge_length_weight(l, opt_.resolution, opt_.spread); }
+
+    double adjacent_bound(Edge e) const
+    {
+        double b = 0;
+        for (unsigned i = 0; i < 2; ++i)
+        {
+            const Face f = m_.face(SurfaceMesh::halfedge(e, i));
+            if (f.is_valid())
+                b = std::max(b, face_bound_[f.idx]);
+        }
+        return b;
+    }
+
+    void grow_edges()
+    {
+        const std::size_t n = m_.edges_size();
+        if (dirty_.size() < n)
+        {
+            if (dirty_.capacity() < n) // grow geometrically, not per split
+            {
+                dirty_.reserve(2 * n + 64);
+                cand_.reserve(2 * n + 64);
+            }
+            dirty_.resize(n, 1);
+            cand_.resize(n);
+        }
+    }
+
+    // (Re)queues e for the operation its length calls for. A collapse
+    // candidate is queued dirty, with the lower bound W·max(b) of its key.
+    void update_edge(std::uint32_t e)
+    {
+        const double l = m_.edge_length(Edge(e));
+        if (l >= lmin_ && l <= lmax_)
+        {
+            heap_.remove(e);
+            return;
+        }
+        const double w = weight(l);
+        const double b = adjacent_bound(Edge(e));
+        if (l < lmin_)
+            dirty_[e] = 1;
+        heap_.push_or_update({w * b, float(w), e});
+    }
+
+    // The star of e changed but not its length: its measure is stale.
+    void invalidate_edge(std::uint32_t e)
+    {
+        if (heap_.contains(e))
+            dirty_[e] = 1;
+        else
+            update_edge(e);
+    }
+
+    // After an operation centred on v: VertexStar(v)'s edges are re-keyed,
+    // and every edge whose EdgeStar contains a changed face is invalidated.
+    void touch_region(Vertex v)
+    {
+        m_.for_each_outgoing(v, [&](Halfedge h) {
+            update_edge(SurfaceMesh::edge(h).idx);
+            if (!m_.is_boundary(h))
+                update_edge(SurfaceMesh::edge(m_.next(h)).idx);
+        });
+        m_.for_each_outgoing(v, [&](Halfedge h) {
+            m_.for_each_outgoing(m_.to_vertex(h), [&](Halfedge hh) { invalidate_edge(SurfaceMesh::edge(hh).idx); });
+        });
+    }
+
+    void measure(Edge e, double l)
+    {
+        ++report_.evaluations;
+        const CollapseCandidate c = evaluate_collapse(m_, e, rules_, scratch_);
+        dirty_[e.idx] = 0;
+        if (!c.ok)
+        {
+            ++report_.refused_collapses;
+            ++report_.refused_by_reason[static_cast<int>(c.refusal)];
+            return;
+        }
+        double star_bound = 0;
+        const Vertex v0 = m_.from_vertex(c.halfedge), v1 = m_.to_vertex(c.halfedge);
+        for (const Vertex v : {v0, v1})
+            m_.for_each_outgoing(v, [&](Halfedge h) {
+                if (m_.face(h).is_valid())
+                    star_bound = std::max(star_bound, face_bound_[m_.face(h).idx]);
+            });
+        const double total = star_bound + c.shape_change;
+        if (!(total <= opt_.max_shape_change))
+        {
+            ++report_.refused_collapses;
+            ++report_.refused_by_reason[0];
+            return;
+        }
+        cand_[e.idx] = {c.position, total, c.halfedge.idx & 1u, c.shape_change};
+        const double w = weight(l);
+        heap_.push_or_update({w * total, float(w), e.idx});
+    }
+
+    void split(Edge e)
+    {
+        const Halfedge h = SurfaceMesh::halfedge(e, 0), o = SurfaceMesh::halfedge(e, 1);
+        SplitEvent ev;
+        ev.edge = e;
+        ev.from = m_.from_vertex(h);
+        ev.to = m_.to_vertex(h);
+        const Face fh = m_.face(h), fo = m_.face(o);
+        ev.wing_left = fh.is_valid() ? m_.to_vertex(m_.next(h)) : Vertex();
+        ev.wing_right = fo.is_valid() ? m_.to_vertex(m_.next(o)) : Vertex();
+        ev.position = (0.5 * (m_.point(ev.from) + m_.point(ev.to))).cast<float>();
+
+        const Halfedge t = m_.split(e, ev.position);
+        ev.new_vertex = m_.from_vertex(t);
+        face_bound_.resize(m_.faces_size(), 0.0);
+        if (fh.is_valid())
+            face_bound_[m_.face(t).idx] = face_bound_[fh.idx];
+        if (fo.is_valid())
+            face_bound_[m_.face(SurfaceMesh::opposite(t)).idx] = face_bound_[fo.idx];
+        grow_edges();
+        ++report_.splits;
+        touch_region(ev.new_vertex);
+        if (opt_.observer)
+            opt_.observer->on_split(ev);
+    }
+
+    void collapse(Edge e)
+    {
+        const Candidate& c = cand_[e.idx];
+        const Halfedge h = SurfaceMesh::halfedge(e, c.direction);
+        const Halfedge o = SurfaceMesh::opposite(h);
+        CollapseEvent ev;
+        ev.halfedge = h;
+        ev.removed = m_.from_vertex(h);
+        ev.kept = m_.to_vertex(h);
+        ev.wing_left = m_.is_boundary(h) ? Vertex() : m_.to_vertex(m_.next(h));
+        ev.wing_right = m_.is_boundary(o) ? Vertex() : m_.to_vertex(m_.next(o));
+        ev.removed_position = m_.position(ev.removed);
+        ev.kept_position = m_.position(ev.kept);
+        ev.new_position = c.position;
+        ev.shape_change = c.shape_change;
+        ev.accumulated_shape_change = c.total;
+
+        // Edges about to disappear leave the queue first.
+        heap_.remove(e.idx);
+        if (!m_.is_boundary(h))
+            heap_.remove(SurfaceMesh::edge(m_.prev(h)).idx);
+        if (!m_.is_boundary(o))
+            heap_.remove(SurfaceMesh::edge(m_.next(o)).idx);
+
+        m_.collapse(h);
+        m_.set_position(ev.kept, c.position);
+        m_.for_each_outgoing(ev.kept, [&](Halfedge hv) {
+            if (m_.face(hv).is_valid())
+                face_bound_[m_.face(hv).idx] = c.total;
+        });
+        report_.max_accumulated_shape_change = std::max(report_.max_accumulated_shape_change, c.total);
+        ++report_.collapses;
+        touch_region(ev.kept);
+        if (opt_.observer)
+            opt_.observer->on_collapse(ev);
+    }
+
+    struct Candidate
+    {
+        Eigen::Vector3f position;
+        double total = 0;         // C = max b over EdgeStar + D
+        unsigned direction = 0;   // which halfedge of the edge collapses
+        double shape_change = 0;  // D alone
+    };
+
+    SurfaceMesh& m_;
+    const NormalizeOptions& opt_;
+    CollapseRules rules_;
+    double lmin_ = 0, lmax_ = 0;
+    std::size_t cap_ = 0;
+    std::vector<double> face_bound_; // accumulated shape change b(f)
+    std::vector<std::uint8_t> dirty_;
+    std::vector<Candidate> cand_;
+    IndexedEdgeHeap<4> heap_;
+    ShapeChangeScratch scratch_;
+    NormalizeReport report_;
+};
+
+} // namespace
+
+NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
+{
+    if (!(options.resolution > 0) || !std::isfinite(options.resolution))
+        throw InvalidArgument("resolution (L0) must be positive and finite");
+    if (!(options.spread > 0) || !std::isfinite(options.spread))
+        throw InvalidArgument("spread (LD) must be positive and finite");
+    if (!(options.max_shape_change >= 0))
+        throw InvalidArgument("max shape change (C_MAX) must be >= 0");
+    Normalizer n(mesh, options);
+    return n.run();
+}
+
+} // namespace meshres

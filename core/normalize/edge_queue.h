@@ -1,0 +1,142 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// Indexed d-ary min-heap over edge indices with O(log n) insert, update and
+/// removal. Keys are (primary, secondary) with the edge index as the final
+/// tie-break, so the pop order — and the normalizer's output — is
+/// deterministic. Arity 4 measured fastest for this workload (shallower than
+/// a binary heap, children share a cache line); see tools/bench.
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace meshres {
+
+struct EdgeKey
+{
+    double primary;   ///< W·C (the paper's ordering)
+    float secondary;  ///< W alone: among equal W·C, the length furthest from L0 first
+    std::uint32_t edge;
+
+    friend bool operator<(const EdgeKey& a, const EdgeKey& b)
+    {
+        if (a.primary != b.primary)
+            return a.primary < b.primary;
+        if (a.secondary != b.secondary)
+            return a.secondary < b.secondary;
+        return a.edge < b.edge;
+    }
+};
+
+template <unsigned Arity = 4>
+class IndexedEdgeHeap
+{
+public:
+    static constexpr std::uint32_t npos = 0xffffffffu;
+
+    bool empty() const { return heap_.empty(); }
+    std::size_t size() const { return heap_.size(); }
+    bool contains(std::uint32_t e) const { return e < pos_.size() && pos_[e] != npos; }
+
+    /// Inserts edge `key.edge` or changes its key.
+    void push_or_update(const EdgeKey& key)
+    {
+        if (key.edge >= pos_.size())
+            pos_.resize(std::size_t(key.edge) + 1 + pos_.size() / 2, npos);
+        std::uint32_t i = pos_[key.edge];
+        if (i == npos)
+        {
+            i = static_cast<std::uint32_t>(heap_.size());
+            heap_.push_back(key);
+            pos_[key.edge] = i;
+            sift_up(i);
+            return;
+        }
+        const bool up = key < heap_[i];
+        heap_[i] = key;
+        if (up)
+            sift_up(i);
+        else
+            sift_down(i);
+    }
+
+    void remove(std::uint32_t e)
+    {
+        if (!contains(e))
+            return;
+        const std::uint32_t i = pos_[e];
+        pos_[e] = npos;
+        const EdgeKey last = heap_.back();
+        heap_.pop_back();
+        if (i == heap_.size())
+            return;
+        const bool up = last < heap_[i];
+        heap_[i] = last;
+        pos_[last.edge] = i;
+        if (up)
+            sift_up(i);
+        else
+            sift_down(i);
+    }
+
+    const EdgeKey& top() const { return heap_.front(); }
+
+    EdgeKey pop()
+    {
+        const EdgeKey k = heap_.front();
+        remove(k.edge);
+        return k;
+    }
+
+    void reserve(std::size_t n)
+    {
+        heap_.reserve(n);
+        pos_.reserve(n);
+    }
+
+private:
+    void sift_up(std::uint32_t i)
+    {
+        const EdgeKey k = heap_[i];
+        while (i > 0)
+        {
+            const std::uint32_t p = (i - 1) / Arity;
+            if (!(k < heap_[p]))
+                break;
+            heap_[i] = heap_[p];
+            pos_[heap_[i].edge] = i;
+            i = p;
+        }
+        heap_[i] = k;
+        pos_[k.edge] = i;
+    }
+    void sift_down(std::uint32_t i)
+    {
+        const EdgeKey k = heap_[i];
+        const std::size_t n = heap_.size();
+        for (;;)
+        {
+            const std::size_t first = std::size_t(i) * Arity + 1;
+            if (first >= n)
+                break;
+            std::size_t best = first;
+            const std::size_t last = std::min(first + Arity, n);
+            for (std::size_t c = first + 1; c < last; ++c)
+                if (heap_[c] < heap_[best])
+                    best = c;
+            if (!(heap_[best] < k))
+                break;
+            heap_[i] = heap_[best];
+            pos_[heap_[i].edge] = i;
+            i = static_cast<std::uint32_t>(best);
+        }
+        heap_[i] = k;
+        pos_[k.edge] = i;
+    }
+
+    std::vector<EdgeKey> heap_;
+    std::vector<std::uint32_t> pos_;
+};
+
+} // namespace meshres

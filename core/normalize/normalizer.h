@@ -1,0 +1,73 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// Length normalization (Johnson & Hebert 1998, §2): edge splits and
+/// collapses, ordered by accumulated shape change × edge-length weight, bring
+/// the median edge length to L0 and shrink the spread of edge lengths while
+/// the two-sided distance to the input stays below C_MAX.
+
+#include "core/normalize/observer.h"
+#include "core/normalize/shape_change.h"
+#include "core/surface_mesh.h"
+
+#include <cstddef>
+#include <functional>
+
+namespace meshres {
+
+/// Parameters of `normalize`. All lengths are in the mesh's units.
+struct NormalizeOptions
+{
+    double resolution = 0;       ///< L0, the target median edge length; > 0
+    double spread = 0;           ///< LD: edges in [L0 − LD/2, L0 + LD/2] are left alone; > 0
+    double max_shape_change = 0; ///< C_MAX: bound on the two-sided Hausdorff distance to the input; >= 0
+    CollapseRules collapse;      ///< placement and geometric limits of collapses
+    /// Refuse collapses that create an edge longer than L_MAX (an addition to
+    /// the paper: without it a collapse can create an edge that is split
+    /// again, and flat regions, whose collapses cost nothing, can cycle).
+    bool collapse_keeps_edges_below_max = true;
+    /// Hard cap on applied operations; 0 = 8 × (initial edges) + 1024. Reached
+    /// only by pathological input; the report says so.
+    std::size_t max_operations = 0;
+    MeshOpObserver* observer = nullptr;
+    /// Called every ~65k operations with (operations so far, queue size).
+    std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// What `normalize` did.
+struct NormalizeReport
+{
+    std::size_t splits = 0;
+    std::size_t collapses = 0;
+    std::size_t evaluations = 0;         ///< collapse measures computed
+    std::size_t refused_collapses = 0;   ///< evaluations that found the collapse invalid or over C_MAX
+    /// Refusals by reason, indexed by CollapseRefusal (0 = over C_MAX).
+    std::size_t refused_by_reason[6] = {0, 0, 0, 0, 0, 0};
+    double max_accumulated_shape_change = 0; ///< bound on the distance to the input, <= C_MAX
+    bool operation_cap_reached = false;
+    double seconds = 0;
+};
+
+/// Normalizes `mesh` in place.
+/// \pre mesh is a valid SurfaceMesh (see build_surface_mesh).
+/// \throws InvalidArgument if resolution or spread is not positive and finite,
+///         or max_shape_change is negative or NaN.
+/// The result is deterministic: the same mesh and options give the same
+/// output, bit for bit, on any platform with IEEE double arithmetic.
+///
+/// Accumulated shape change (§2.5) is kept per face as a rigorous bound b(f)
+/// on the distance between f and the input, in both directions: a collapse
+/// gives every face of the new star max(b over EdgeStar) + D, where D bounds
+/// the distance between EdgeStar and VertexStar; a split's faces inherit
+/// their parent's b. An edge's C is that post-collapse value, so C <= C_MAX
+/// enforces the user's promise: by the triangle inequality the final mesh is
+/// within max b <= C_MAX of the input. (The paper adds D to per-edge totals,
+/// which misses error carried by faces of the star whose edges were not in
+/// the previous VertexStar.)
+NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options);
+
+/// The edge-length weight of equation (6), W = exp(−(l − L0)² / LD²), with
+/// the square the printed equation lost.
+double edge_length_weight(double length, double resolution, double spread);
+
+} // namespace meshres

@@ -1,0 +1,106 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// The shape-change measure of an edge collapse (Johnson & Hebert 1998, §2.3–2.4)
+/// and the placement of the new vertex (their equation 4).
+///
+/// The paper measures D(M1, M2) (eqs. 2–3) between EdgeStar(e) and
+/// VertexStar(v) from vertex-to-face distances only. That misses maxima
+/// inside faces (the distance to a triangle set is not convex), so it is not
+/// an upper bound. We compute instead a rigorous upper bound on the two-sided
+/// Hausdorff distance between the two stars: both are projected along the
+/// star's mean normal, where each must be a graph (no fold, no flipped face),
+/// and the vertical gap |z_old − z_new| is evaluated at every vertex of the
+/// overlay of the two projected triangulations (the vertices of both stars
+/// and every crossing of an old edge with a new edge). The gap is linear on
+/// each overlay cell, so its maximum over the star is attained there, and the
+/// vertical correspondence is a bijection, which bounds the Hausdorff
+/// distance both ways. In flat regions the bound is exactly zero, as the
+/// paper wants; across creases it exceeds the true distance by at most
+/// 1/cos of the angle between the crease faces and the projection direction.
+/// On a boundary collapse the projected domains differ by thin slivers; points
+/// there are measured by exact point-to-triangle distance (the paper's rule).
+
+#include "core/surface_mesh.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace meshres {
+
+/// Where the vertex produced by a collapse goes.
+enum class CollapsePlacement
+{
+    /// Equation (4): the mean of the projections of the edge midpoint onto the
+    /// planes of the EdgeStar faces. Falls back to the midpoint when no face
+    /// has a usable normal or the result strays more than one edge length.
+    plane_projection,
+    /// The edge midpoint (the paper's Figure 6 baseline).
+    midpoint,
+};
+
+/// Geometric validity limits for a collapse.
+struct CollapseRules
+{
+    CollapsePlacement placement = CollapsePlacement::plane_projection;
+    /// A collapse is refused when any face of the new star turns its normal by
+    /// more than this angle (degrees) from the same face before the collapse.
+    double max_normal_change_deg = 45.0;
+    /// A collapse is refused when any new face has an area below this
+    /// fraction of the squared longest edge of the star (zero-area guard).
+    double min_relative_area = 1e-10;
+    /// A collapse is refused when it creates an edge longer than this
+    /// (absolute length; infinity disables). The normalizer sets L_MAX so that
+    /// a collapse never creates an edge that must be split again.
+    double max_new_edge_length = std::numeric_limits<double>::infinity();
+};
+
+/// Why a collapse was refused.
+enum class CollapseRefusal : std::uint8_t
+{
+    none,
+    topology,       ///< SurfaceMesh::is_collapse_ok failed (link condition, hole, ...)
+    long_edge,      ///< a new edge would exceed max_new_edge_length
+    fold,           ///< a star is not a graph over the mean plane (folded or flipped face)
+    normal_change,  ///< a face normal would turn more than max_normal_change_deg
+    degenerate,     ///< a new face would have (near) zero area
+};
+
+/// The outcome of evaluating one collapse.
+struct CollapseCandidate
+{
+    Halfedge halfedge;         ///< from_vertex is removed, to_vertex is kept
+    Eigen::Vector3f position;  ///< where the kept vertex goes (float32, as stored)
+    double shape_change = std::numeric_limits<double>::infinity(); ///< upper bound on D(EdgeStar, VertexStar)
+    bool ok = false;           ///< false: topology or geometry forbids the collapse
+    CollapseRefusal refusal = CollapseRefusal::topology;
+};
+
+/// Reusable buffers so that evaluation allocates nothing in the steady state.
+struct ShapeChangeScratch
+{
+    std::vector<Vertex> ring;
+    std::vector<Face> old_faces;
+    std::vector<Eigen::Vector3d> pts;
+    std::vector<Eigen::Vector2d> uv;
+    std::vector<double> z;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> stamp; // vertex -> (generation, local index)
+    std::uint32_t generation = 0;
+};
+
+/// Evaluates collapsing edge `e`: chooses the direction (an interior vertex
+/// collapses into a boundary one), the new position, checks topology
+/// (`SurfaceMesh::is_collapse_ok`) and geometry (`CollapseRules`), and bounds
+/// the shape change. Never modifies the mesh.
+CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
+                                    ShapeChangeScratch& scratch);
+
+/// Equation (4) of the paper for edge h's EdgeStar, or the midpoint (see
+/// `CollapsePlacement`). Exposed for tests.
+Eigen::Vector3d collapse_position(const SurfaceMesh& mesh, Halfedge h, CollapsePlacement placement);
+
+} // namespace meshres
