@@ -1,1 +1,237 @@
-// placeholder: filled in by its owner
+// Length normalization: the paper's reproduction cases (§3, Figs 6 and 10),
+// the shape-change bound against an independent Hausdorff measurement,
+// boundaries, determinism and the observer hook.
+
+#include "core/metrics/edge_stats.h"
+#include "core/metrics/hausdorff.h"
+#include "core/metrics/quality.h"
+#include "core/metrics/topology.h"
+#include "core/normalize/normalizer.h"
+#include "core/surface_mesh.h"
+#include "tools/generators/generators.h"
+
+#include <Eigen/Geometry>
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace meshres;
+
+namespace {
+
+double enclosed_volume(const IndexedMesh& m)
+{
+    double v = 0;
+    for (const auto& t : m.triangles)
+    {
+        const Eigen::Vector3d a = m.positions[t[0]].cast<double>(), b = m.positions[t[1]].cast<double>(),
+                              c = m.positions[t[2]].cast<double>();
+        v += a.dot(b.cross(c)) / 6.0;
+    }
+    return v;
+}
+
+struct Run
+{
+    IndexedMesh out;
+    NormalizeReport report;
+};
+
+Run run(const IndexedMesh& in, const NormalizeOptions& o)
+{
+    SurfaceMesh m = build_surface_mesh(in);
+    Run r;
+    r.report = normalize(m, o);
+    std::string why;
+    REQUIRE_MESSAGE(m.is_valid(&why), why);
+    r.out = m.to_indexed();
+    return r;
+}
+
+NormalizeOptions options_for(const IndexedMesh& in, double l0_factor, double cmax_fraction_of_diagonal)
+{
+    NormalizeOptions o;
+    o.resolution = l0_factor * edge_length_stats(in).median;
+    o.spread = 0.5 * o.resolution;
+    o.max_shape_change = cmax_fraction_of_diagonal * bbox_diagonal(in);
+    return o;
+}
+
+struct Recorder : MeshOpObserver
+{
+    std::size_t splits = 0, collapses = 0;
+    double max_acc = 0;
+    bool positions_ok = true;
+    void on_split(const SplitEvent& e) override
+    {
+        ++splits;
+        positions_ok &= e.new_vertex.is_valid() && e.position.allFinite();
+    }
+    void on_collapse(const CollapseEvent& e) override
+    {
+        ++collapses;
+        max_acc = std::max(max_acc, e.accumulated_shape_change);
+        positions_ok &= e.removed != e.kept && e.new_position.allFinite();
+    }
+};
+
+} // namespace
+
+TEST_SUITE("normalizer")
+{
+    TEST_CASE("edge-length weight is the Gaussian of equation 6 with its square")
+    {
+        CHECK(edge_length_weight(1.0, 1.0, 0.5) == doctest::Approx(1.0));
+        CHECK(edge_length_weight(1.5, 1.0, 0.5) == doctest::Approx(std::exp(-1.0)));
+        CHECK(edge_length_weight(0.5, 1.0, 0.5) == doctest::Approx(std::exp(-1.0))); // symmetric: squared
+    }
+
+    TEST_CASE("invalid options are refused")
+    {
+        SurfaceMesh m = build_surface_mesh(gen::make_cube({}));
+        NormalizeOptions o;
+        o.resolution = 0;
+        o.spread = 1;
+        CHECK_THROWS(normalize(m, o));
+        o.resolution = 1;
+        o.spread = -1;
+        CHECK_THROWS(normalize(m, o));
+        o.spread = 1;
+        o.max_shape_change = std::nan("");
+        CHECK_THROWS(normalize(m, o));
+    }
+
+    TEST_CASE("paper §3 / Figure 10: a 20x20-per-face cube reduces to <= 26 vertices and stays a cube")
+    {
+        gen::CubeOptions co;
+        co.n = 20;
+        const IndexedMesh cube = gen::make_cube(co);
+        NormalizeOptions o;
+        o.resolution = 4;
+        o.spread = 2;
+        o.max_shape_change = 1e-6;
+        const Run r = run(cube, o);
+        const TopologySummary t = topology_summary(r.out);
+        MESSAGE("cube: " << cube.n_vertices() << " -> " << t.vertices << " vertices, " << r.report.collapses
+                         << " collapses");
+        CHECK(t.vertices <= 26);
+        CHECK(t.euler == 2);
+        CHECK(t.closed());
+        const HausdorffResult h = hausdorff(r.out, cube);
+        MESSAGE("cube: two-sided Hausdorff " << h.distance);
+        CHECK(h.distance <= 1e-6);
+    }
+
+    TEST_CASE("paper Figure 6: equation-4 placement loses less volume than midpoint placement")
+    {
+        gen::SphereOptions so;
+        so.frequency = 40;
+        so.unevenness = 2.0f;
+        const IndexedMesh sphere = gen::make_sphere(so);
+        const double v0 = enclosed_volume(sphere);
+        NormalizeOptions o = options_for(sphere, 3.0, 0.01);
+        const Run plane = run(sphere, o);
+        o.collapse.placement = CollapsePlacement::midpoint;
+        const Run mid = run(sphere, o);
+        const double loss_plane = std::abs(enclosed_volume(plane.out) - v0) / v0;
+        const double loss_mid = std::abs(enclosed_volume(mid.out) - v0) / v0;
+        MESSAGE("volume change: plane projection " << loss_plane << ", midpoint " << loss_mid << " ("
+                                                    << plane.report.collapses << " / " << mid.report.collapses
+                                                    << " collapses)");
+        CHECK(plane.report.collapses > sphere.n_vertices() / 4);
+        CHECK(loss_plane < loss_mid);
+    }
+
+    TEST_CASE("the accumulated bound holds: independent Hausdorff <= bound <= C_MAX")
+    {
+        struct Case
+        {
+            std::string name;
+            IndexedMesh mesh;
+        };
+        gen::SphereOptions bumpy;
+        bumpy.frequency = 30;
+        bumpy.bump_amplitude = 0.15f;
+        bumpy.unevenness = 3.0f;
+        gen::CubeOptions uneven;
+        uneven.uneven = true;
+        uneven.n = 16;
+        gen::TerrainOptions terrain;
+        terrain.size = 65;
+        gen::RangeImageOptions range;
+        range.width = 96;
+        range.height = 72;
+        const Case cases[] = {{"bumpy sphere", gen::make_sphere(bumpy)},
+                              {"uneven cube", gen::make_cube(uneven)},
+                              {"terrain", gen::make_terrain(terrain)},
+                              {"range image", gen::make_range_image(range)}};
+        for (const auto& c : cases)
+        {
+            for (const double cmax : {0.001, 0.005})
+            {
+                const NormalizeOptions o = options_for(c.mesh, 2.0, cmax);
+                const Run r = run(c.mesh, o);
+                const HausdorffResult h = hausdorff(r.out, c.mesh);
+                const TopologySummary t0 = topology_summary(c.mesh), t1 = topology_summary(r.out);
+                const EdgeLengthStats s0 = edge_length_stats(c.mesh), s1 = edge_length_stats(r.out);
+                MESSAGE(c.name << " C_MAX=" << o.max_shape_change << ": hausdorff " << h.distance << ", bound "
+                               << r.report.max_accumulated_shape_change << ", median " << s0.median << " -> "
+                               << s1.median << " (L0 " << o.resolution << ")");
+                CHECK(r.report.max_accumulated_shape_change <= o.max_shape_change);
+                CHECK(h.distance <= r.report.max_accumulated_shape_change * 1.0001 + 1e-7 * bbox_diagonal(c.mesh));
+                CHECK(t1.euler == t0.euler);
+                CHECK(t1.boundary_loops == t0.boundary_loops);
+                CHECK(t1.components == t0.components);
+                CHECK(count_flipped_faces(r.out, c.mesh) == 0);
+                CHECK(std::abs(s1.median - o.resolution) < std::abs(s0.median - o.resolution));
+            }
+        }
+    }
+
+    TEST_CASE("flat regions collapse for free and boundaries keep their shape")
+    {
+        // A finely, unevenly tessellated flat square with a hole: every
+        // collapse in the plane costs nothing, and the outline must survive.
+        gen::RangeImageOptions ro;
+        ro.width = 64;
+        ro.height = 48;
+        const IndexedMesh range = gen::make_range_image(ro);
+        const NormalizeOptions o = options_for(range, 3.0, 1e-4);
+        const Run r = run(range, o);
+        const HausdorffResult h = hausdorff(r.out, range);
+        CHECK(h.distance <= o.max_shape_change);
+        CHECK(topology_summary(r.out).boundary_loops == topology_summary(range).boundary_loops);
+    }
+
+    TEST_CASE("determinism: the same input and options give bit-identical output")
+    {
+        gen::SphereOptions so;
+        so.frequency = 24;
+        so.unevenness = 3.0f;
+        so.bump_amplitude = 0.1f;
+        const IndexedMesh s = gen::make_sphere(so);
+        const NormalizeOptions o = options_for(s, 2.0, 0.002);
+        const Run a = run(s, o), b = run(s, o);
+        REQUIRE(a.out.positions.size() == b.out.positions.size());
+        CHECK(std::memcmp(a.out.positions.data(), b.out.positions.data(), a.out.positions.size() * 12) == 0);
+        CHECK(a.out.triangles == b.out.triangles);
+    }
+
+    TEST_CASE("observer sees every operation")
+    {
+        gen::SphereOptions so;
+        so.frequency = 20;
+        so.unevenness = 3.0f;
+        const IndexedMesh s = gen::make_sphere(so);
+        NormalizeOptions o = options_for(s, 2.0, 0.005);
+        Recorder rec;
+        o.observer = &rec;
+        const Run r = run(s, o);
+        CHECK(rec.splits == r.report.splits);
+        CHECK(rec.collapses == r.report.collapses);
+        CHECK(rec.collapses > 0);
+        CHECK(rec.positions_ok);
+        CHECK(rec.max_acc == doctest::Approx(r.report.max_accumulated_shape_change));
+    }
+}

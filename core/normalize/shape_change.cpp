@@ -29,6 +29,34 @@ struct StarTriangle
     int a, b, c;
 };
 
+// Upper bound on sup over the segment [p, q] of the distance to a triangle
+// set. The distance to one fixed triangle is convex, so on a piece of the
+// segment it is at most the larger endpoint value; the best triangle per
+// piece gives a rigorous bound, refined by bisection until it is within a
+// small fraction of the segment length of the endpoint values.
+double segment_to_star_bound(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                             const std::vector<StarTriangle>& tris, const std::vector<Eigen::Vector3d>& pts,
+                             int depth = 0)
+{
+    double best = kInf, dp = kInf, dq = kInf;
+    for (const auto& t : tris)
+    {
+        if (t.a < 0)
+            continue;
+        const double a = point_triangle_distance_squared(p, pts[t.a], pts[t.b], pts[t.c]);
+        const double b = point_triangle_distance_squared(q, pts[t.a], pts[t.b], pts[t.c]);
+        best = std::min(best, std::max(a, b));
+        dp = std::min(dp, a);
+        dq = std::min(dq, b);
+    }
+    const double bound = std::sqrt(best);
+    const double lower = std::sqrt(std::max(dp, dq));
+    if (depth >= 6 || bound - lower <= 1e-3 * (q - p).norm())
+        return bound;
+    const Eigen::Vector3d m = 0.5 * (p + q);
+    return std::max(segment_to_star_bound(p, m, tris, pts, depth + 1), segment_to_star_bound(m, q, tris, pts, depth + 1));
+}
+
 } // namespace
 
 Eigen::Vector3d collapse_position(const SurfaceMesh& mesh, Halfedge h, CollapsePlacement placement)
@@ -300,6 +328,24 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         if (mesh.to_vertex(hv) != v0)
             crossing_gap(1, ring_index(mesh.to_vertex(hv)));
     });
+
+    // Boundary collapse: the boundary chain pre-p-q-post becomes pre-v-post
+    // and the projected domains differ by slivers between the two chains.
+    // Bound both chains against the other star, segment by segment.
+    if (boundary_edge)
+    {
+        Halfedge hb = SurfaceMesh::halfedge(e, 0);
+        if (!mesh.is_boundary(hb))
+            hb = SurfaceMesh::opposite(hb);
+        const Eigen::Vector3d pre = mesh.point(mesh.from_vertex(mesh.prev(hb)));
+        const Eigen::Vector3d post = mesh.point(mesh.to_vertex(mesh.next(hb)));
+        const Eigen::Vector3d pp = mesh.point(mesh.from_vertex(hb)), pq = mesh.point(mesh.to_vertex(hb));
+        delta = std::max({delta, segment_to_star_bound(pre, pv, old_tris, s.pts),
+                          segment_to_star_bound(pv, post, old_tris, s.pts),
+                          segment_to_star_bound(pre, pp, new_tris, s.pts),
+                          segment_to_star_bound(pp, pq, new_tris, s.pts),
+                          segment_to_star_bound(pq, post, new_tris, s.pts)});
+    }
 
     out.shape_change = delta;
     out.ok = std::isfinite(delta);

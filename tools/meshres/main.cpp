@@ -1,1 +1,65 @@
-int main() { return 0; }
+// Copyright meshres developers. MIT licence.
+// The meshres command line.
+
+#include "core/error.h"
+#include "tools/meshres/commands.h"
+
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <new>
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"meshres: control the resolution of triangle meshes (Johnson & Hebert 1998)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "meshres 0.1.0");
+    std::map<const CLI::App*, meshres::cli::Command> commands;
+    for (auto add : {meshres::cli::add_normalize, meshres::cli::add_stats, meshres::cli::add_sample})
+    {
+        const auto before = app.get_subcommands({});
+        auto cmd = add(app);
+        const auto after = app.get_subcommands({});
+        commands[after.back()] = cmd;
+        (void)before;
+    }
+    try
+    {
+        app.parse(argc, argv);
+    }
+    catch (const CLI::ParseError& e)
+    {
+        return app.exit(e);
+    }
+    try
+    {
+        for (auto* sub : app.get_subcommands())
+            return commands.at(sub)();
+    }
+    catch (const meshres::InputError& e)
+    {
+        std::fprintf(stderr, "meshres: error: %s\n", e.what());
+        return 1;
+    }
+    catch (const meshres::OutputError& e)
+    {
+        std::fprintf(stderr, "meshres: error: %s\n", e.what());
+        return 1;
+    }
+    catch (const meshres::InvalidArgument& e)
+    {
+        std::fprintf(stderr, "meshres: error: %s\n", e.what());
+        return 2;
+    }
+    catch (const std::bad_alloc&)
+    {
+        std::fprintf(stderr, "meshres: error: out of memory\n");
+        return 1;
+    }
+    catch (const std::exception& e)
+    {
+        std::fprintf(stderr, "meshres: error: %s\n", e.what());
+        return 1;
+    }
+    return 1;
+}

@@ -1,0 +1,138 @@
+// Copyright meshres developers. MIT licence.
+#include "tools/meshres/cli_util.h"
+
+#include "core/error.h"
+#include "core/io/atomic_file.h"
+#include "core/io/mesh_io.h"
+#include "core/metrics/edge_stats.h"
+#include "core/metrics/hausdorff.h"
+#include "core/metrics/quality.h"
+#include "core/metrics/topology.h"
+#include "core/repair.h"
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace meshres::cli {
+
+namespace {
+double now_seconds()
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+} // namespace
+
+LengthArg LengthArg::parse(const std::string& text, const std::string& option, bool allow_percent)
+{
+    LengthArg out;
+    std::string num = text;
+    if (!num.empty() && (num.back() == 'x' || num.back() == 'X'))
+    {
+        out.unit = Unit::resolution;
+        num.pop_back();
+    }
+    else if (!num.empty() && num.back() == '%')
+    {
+        if (!allow_percent)
+            throw InvalidArgument(option + ": a percentage is not accepted here (use a length or a multiple like 2x)");
+        out.unit = Unit::diagonal_percent;
+        num.pop_back();
+    }
+    const char* first = num.data();
+    const char* last = num.data() + num.size();
+    auto [ptr, ec] = std::from_chars(first, last, out.value);
+    if (num.empty() || ec != std::errc() || ptr != last || !std::isfinite(out.value) || out.value < 0)
+        throw InvalidArgument(option + ": '" + text + "' is not a non-negative length (examples: 0.01, 2x" +
+                              std::string(allow_percent ? ", 0.5%" : "") + ")");
+    return out;
+}
+
+double LengthArg::resolve(double resolution, double diagonal) const
+{
+    switch (unit)
+    {
+    case Unit::resolution:
+        return value * resolution;
+    case Unit::diagonal_percent:
+        return value * 0.01 * diagonal;
+    case Unit::absolute:
+        break;
+    }
+    return value;
+}
+
+IndexedMesh load_mesh(const std::string& path, bool quiet)
+{
+    IndexedMesh mesh = read_mesh(path);
+    RepairOptions ro;
+    ro.file = path;
+    const RepairReport rep = repair(mesh, ro);
+    if (!quiet)
+        for (const auto& w : rep.warnings())
+            std::fprintf(stderr, "meshres: warning: %s: %s\n", path.c_str(), w.c_str());
+    if (mesh.triangles.empty())
+        throw InputError(path, "no usable triangles after removing degenerate faces");
+    return mesh;
+}
+
+void check_mesh_output_path(const std::string& path)
+{
+    if (!format_from_extension(path))
+        throw InvalidArgument(path + ": unsupported output format (use .obj, .ply or .off)");
+    if (std::filesystem::is_directory(path))
+        throw InvalidArgument(path + ": is a directory");
+}
+
+nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh)
+{
+    const TopologySummary t = topology_summary(mesh);
+    const EdgeLengthStats s = edge_length_stats(mesh);
+    const QualityStats q = triangle_quality(mesh);
+    nlohmann::ordered_json j;
+    j["vertices"] = t.vertices;
+    j["faces"] = t.faces;
+    j["edges"] = t.edges;
+    j["boundary_loops"] = t.boundary_loops;
+    j["components"] = t.components;
+    j["euler"] = t.euler;
+    j["genus"] = t.genus;
+    j["nonmanifold_edges"] = t.nonmanifold_edges;
+    j["nonmanifold_vertices"] = t.nonmanifold_vertices;
+    j["resolution"] = s.median;
+    j["spread"] = s.spread;
+    j["iqr_over_median"] = s.relative_spread();
+    j["q1"] = s.q1;
+    j["q3"] = s.q3;
+    j["min_edge"] = s.min;
+    j["max_edge"] = s.max;
+    j["mean_edge"] = s.mean;
+    j["min_angle_deg"] = q.min_angle_deg;
+    j["small_angle_fraction"] = q.small_angle_fraction;
+    j["degenerate_faces"] = q.degenerate_faces;
+    j["bbox_diagonal"] = bbox_diagonal(mesh);
+    return j;
+}
+
+void write_text(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
+
+Progress::Progress(bool quiet) : quiet_(quiet), start_(now_seconds()) {}
+
+void Progress::operator()(const std::string& what, std::size_t done, std::size_t pending)
+{
+    if (quiet_ || now_seconds() - start_ < 1.0)
+        return;
+    std::fprintf(stderr, "\rmeshres: %s: %zu operations, %zu queued   ", what.c_str(), done, pending);
+    printed_ = true;
+}
+
+void Progress::finish()
+{
+    if (printed_)
+        std::fprintf(stderr, "\n");
+    printed_ = false;
+}
+
+} // namespace meshres::cli

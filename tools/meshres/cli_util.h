@@ -1,0 +1,57 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+// Helpers shared by the meshres subcommands: unit parsing, loading with
+// repair, summaries as JSON.
+
+#include "core/indexed_mesh.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace meshres::cli {
+
+/// A length given on the command line: absolute ("0.01"), a multiple of the
+/// input's resolution ("2x"), or a percentage of its bounding-box diagonal
+/// ("0.5%", only where `allow_percent`).
+struct LengthArg
+{
+    enum class Unit { absolute, resolution, diagonal_percent } unit = Unit::absolute;
+    double value = 0;
+
+    /// \throws InvalidArgument naming `option` when `text` is malformed or negative.
+    static LengthArg parse(const std::string& text, const std::string& option, bool allow_percent);
+    double resolve(double resolution, double diagonal) const;
+};
+
+/// Reads a mesh, repairs what can be repaired (printing one warning line per
+/// repair to stderr unless quiet) and refuses what cannot.
+/// \throws InputError naming the file.
+IndexedMesh load_mesh(const std::string& path, bool quiet);
+
+/// Fails early (before a long computation) if `path` has no writable mesh extension.
+/// \throws InvalidArgument.
+void check_mesh_output_path(const std::string& path);
+
+/// Everything `meshres stats --json` reports about one mesh.
+nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh);
+
+/// Writes `svg` to `path` atomically. \throws OutputError.
+void write_text(const std::string& path, const std::string& text);
+
+/// Progress reporter on stderr: prints only when a run takes long enough to
+/// need it, and nothing when quiet.
+class Progress
+{
+public:
+    explicit Progress(bool quiet);
+    void operator()(const std::string& what, std::size_t done, std::size_t pending);
+    void finish();
+
+private:
+    bool quiet_;
+    double start_;
+    bool printed_ = false;
+};
+
+} // namespace meshres::cli

@@ -1,0 +1,128 @@
+// Copyright meshres developers. MIT licence.
+// meshres normalize: length normalization of one mesh.
+
+#include "core/error.h"
+#include "core/io/mesh_io.h"
+#include "core/metrics/edge_stats.h"
+#include "core/metrics/hausdorff.h"
+#include "core/metrics/histogram_svg.h"
+#include "core/normalize/normalizer.h"
+#include "tools/meshres/cli_util.h"
+#include "tools/meshres/commands.h"
+
+#include <cstdio>
+#include <memory>
+
+namespace meshres::cli {
+
+namespace {
+struct NormalizeArgs
+{
+    std::string input, output, histogram;
+    std::string resolution = "2x";
+    std::string spread;               // default: L0 / 2
+    std::string max_shape_change = "0.1%";
+    std::string placement = "plane";
+    bool json = false, quiet = false;
+};
+
+int run_normalize(const NormalizeArgs& a)
+{
+    check_mesh_output_path(a.output);
+    const LengthArg l0_arg = LengthArg::parse(a.resolution, "--resolution", false);
+    const LengthArg c_arg = LengthArg::parse(a.max_shape_change, "--max-shape-change", true);
+    const IndexedMesh input = load_mesh(a.input, a.quiet);
+    const EdgeLengthStats before = edge_length_stats(input);
+    const double diagonal = bbox_diagonal(input);
+
+    NormalizeOptions opt;
+    opt.resolution = l0_arg.resolve(before.median, diagonal);
+    opt.spread = a.spread.empty() ? 0.5 * opt.resolution
+                                  : LengthArg::parse(a.spread, "--spread", false).resolve(before.median, diagonal);
+    opt.max_shape_change = c_arg.resolve(before.median, diagonal);
+    opt.collapse.placement = a.placement == "midpoint" ? CollapsePlacement::midpoint : CollapsePlacement::plane_projection;
+    if (!(opt.resolution > 0))
+        throw InvalidArgument("--resolution must be positive");
+    if (!(opt.spread > 0))
+        throw InvalidArgument("--spread must be positive");
+    Progress progress(a.quiet);
+    opt.progress = [&](std::size_t done, std::size_t queued) { progress("normalize", done, queued); };
+
+    SurfaceMesh mesh = build_surface_mesh(input);
+    const NormalizeReport r = normalize(mesh, opt);
+    progress.finish();
+    const IndexedMesh out = mesh.to_indexed();
+    write_mesh(a.output, out);
+    const EdgeLengthStats after = edge_length_stats(out);
+    if (!a.histogram.empty())
+    {
+        HistogramSvgOptions h;
+        h.title = a.output;
+        h.l_min = opt.resolution - 0.5 * opt.spread;
+        h.l0 = opt.resolution;
+        h.l_max = opt.resolution + 0.5 * opt.spread;
+        write_text(a.histogram, histogram_svg(edge_lengths(out), h));
+    }
+
+    nlohmann::ordered_json j;
+    j["input"] = a.input;
+    j["output"] = a.output;
+    j["resolution_target"] = opt.resolution;
+    j["spread_target"] = opt.spread;
+    j["max_shape_change"] = opt.max_shape_change;
+    j["splits"] = r.splits;
+    j["collapses"] = r.collapses;
+    j["seconds"] = r.seconds;
+    j["max_accumulated_shape_change"] = r.max_accumulated_shape_change;
+    j["faces_before"] = input.n_faces();
+    j["faces_after"] = out.n_faces();
+    j["resolution_before"] = before.median;
+    j["resolution_after"] = after.median;
+    j["spread_before"] = before.spread;
+    j["spread_after"] = after.spread;
+    j["operation_cap_reached"] = r.operation_cap_reached;
+    if (a.json)
+    {
+        std::printf("%s\n", j.dump(2).c_str());
+    }
+    else
+    {
+        std::printf("%s -> %s\n", a.input.c_str(), a.output.c_str());
+        std::printf("  splits %zu, collapses %zu, %.3f s\n", r.splits, r.collapses, r.seconds);
+        std::printf("  faces       %zu -> %zu\n", input.n_faces(), out.n_faces());
+        std::printf("  resolution  %.6g -> %.6g (target %.6g)\n", before.median, after.median, opt.resolution);
+        std::printf("  spread      %.6g -> %.6g (iqr/median %.3f -> %.3f)\n", before.spread, after.spread,
+                    before.relative_spread(), after.relative_spread());
+        std::printf("  shape change bound %.6g (limit %.6g)\n", r.max_accumulated_shape_change, opt.max_shape_change);
+    }
+    if (r.operation_cap_reached && !a.quiet)
+        std::fprintf(stderr, "meshres: warning: %s: stopped at the operation cap\n", a.input.c_str());
+    return 0;
+}
+} // namespace
+
+Command add_normalize(CLI::App& app)
+{
+    auto args = std::make_shared<NormalizeArgs>();
+    CLI::App* sub = app.add_subcommand("normalize", "Normalize edge lengths to a target resolution");
+    sub->add_option("input", args->input, "Input mesh (.obj .ply .off .stl)")->required();
+    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off)")->required();
+    sub->add_option("--resolution", args->resolution,
+                    "Target median edge length L0: a length, or a multiple of the input's (2x)")
+        ->capture_default_str();
+    sub->add_option("--spread", args->spread,
+                    "Accepted spread LD around L0 (edges within L0 +- LD/2 are kept); default L0/2");
+    sub->add_option("--max-shape-change", args->max_shape_change,
+                    "Bound C_MAX on the distance to the input: a length, Nx, or a percentage of the bounding-box "
+                    "diagonal")
+        ->capture_default_str();
+    sub->add_option("--placement", args->placement, "Collapse placement: plane (equation 4) or midpoint")
+        ->check(CLI::IsMember({"plane", "midpoint"}))
+        ->capture_default_str();
+    sub->add_option("--histogram", args->histogram, "Write the output's edge-length histogram as SVG");
+    sub->add_flag("--json", args->json, "Print the summary as one JSON object");
+    sub->add_flag("-q,--quiet", args->quiet, "No progress or warnings on stderr");
+    return [args] { return run_normalize(*args); };
+}
+
+} // namespace meshres::cli

@@ -1,0 +1,18 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+// Each subcommand registers its options on the CLI11 app and returns the
+// function that runs it (exit code).
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace meshres::cli {
+
+using Command = std::function<int()>;
+
+Command add_normalize(CLI::App& app);
+Command add_stats(CLI::App& app);
+Command add_sample(CLI::App& app);
+
+} // namespace meshres::cli
