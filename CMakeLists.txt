@@ -65,10 +65,16 @@ if(MESHRES_BUILD_TOOLS)
   target_link_libraries(meshres_generators PUBLIC meshres_core PRIVATE meshres_warnings)
 
   # ---- the CLI --------------------------------------------------------------
+  find_package(nlohmann_json 3 REQUIRED)
   add_executable(meshres
     tools/meshres/main.cpp
+    tools/meshres/cli_util.cpp
+    tools/meshres/cmd_normalize.cpp
+    tools/meshres/cmd_stats.cpp
+    tools/meshres/cmd_sample.cpp
   )
-  target_link_libraries(meshres PRIVATE meshres_core meshres_generators CLI11::CLI11 meshres_warnings)
+  target_link_libraries(meshres PRIVATE meshres_core meshres_generators CLI11::CLI11 nlohmann_json::nlohmann_json
+                                        meshres_warnings)
 
   # ---- benchmarks -------------------------------------------------------------
   add_executable(bench_normalize tools/bench/bench_normalize.cpp)
@@ -82,7 +88,9 @@ if(MESHRES_BUILD_TESTS)
     tests/main.cpp
     tests/test_surface_mesh.cpp
     tests/test_io.cpp
+    tests/test_repair.cpp
     tests/test_metrics.cpp
+    tests/test_geometry.cpp
     tests/test_generators.cpp
     tests/test_normalizer.cpp
     tests/test_shared_meshes.cpp

@@ -1,1 +1,163 @@
-// placeholder: filled in by its owner
+// The meshres binary end to end: every bad-input case gets
+// "meshres: error: FILE: ..." and a non-zero exit, outputs are atomic, and
+// the JSON summaries carry the documented keys.
+
+#include "tests/test_data.h"
+
+#include <doctest/doctest.h>
+
+#include <cstdlib>
+#include <sys/wait.h>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result
+{
+    int code;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p)
+{
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+Result run(const std::string& args, const fs::path& dir)
+{
+    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd = std::string(MESHRES_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+void write(const fs::path& p, const std::string& s)
+{
+    std::ofstream f(p, std::ios::binary);
+    f << s;
+}
+
+const char* kTetraOff = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n";
+
+} // namespace
+
+TEST_SUITE("cli")
+{
+    TEST_CASE("bad input gets a clear error naming the file, and no output")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_bad");
+        struct Case
+        {
+            std::string name, content, hint;
+        };
+        const Case cases[] = {
+            {"garbage.off", std::string("\x01\x02garbage\xff", 11), ""},
+            {"truncated.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n", ""},
+            {"badindex.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "line"},
+            {"nan.off", "OFF\n3 1 0\nnan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "line"},
+            {"inf.obj", "v 1e999 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "line"},
+            {"zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "line"},
+            {"negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -9\n", "line"},
+            {"hugecount.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 2147483647\nproperty float x\n"
+                              "property float y\nproperty float z\nelement face 1\nproperty list uchar int "
+                              "vertex_indices\nend_header\n\x01\x02",
+             ""},
+            {"empty.stl", "", ""},
+        };
+        for (const auto& c : cases)
+        {
+            CAPTURE(c.name);
+            const fs::path in = d / c.name;
+            write(in, c.content);
+            const fs::path out = d / ("out_" + c.name + ".ply");
+            const Result r = run("normalize " + in.string() + " -o " + out.string(), d);
+            CHECK(r.code != 0);
+            CHECK(r.err.find("meshres: error: ") != std::string::npos);
+            CHECK(r.err.find(in.string()) != std::string::npos);
+            if (!c.hint.empty())
+                CHECK(r.err.find(c.hint) != std::string::npos);
+            CHECK(!fs::exists(out));
+        }
+        // missing file, directory, unknown extension
+        CHECK(run("stats " + (d / "missing.off").string(), d).code != 0);
+        const Result dir = run("stats " + d.string(), d);
+        CHECK(dir.code != 0);
+        CHECK(dir.err.find("meshres: error: ") != std::string::npos);
+        write(d / "mesh.xyz", "1 2 3\n");
+        const Result ext = run("stats " + (d / "mesh.xyz").string(), d);
+        CHECK(ext.code != 0);
+        CHECK(ext.err.find("mesh.xyz") != std::string::npos);
+    }
+
+    TEST_CASE("a failed run leaves an existing output untouched and no temporary files")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_atomic");
+        write(d / "bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
+        write(d / "out.ply", "precious");
+        const Result r = run("normalize " + (d / "bad.off").string() + " -o " + (d / "out.ply").string(), d);
+        CHECK(r.code != 0);
+        CHECK(slurp(d / "out.ply") == "precious");
+        std::size_t files = 0;
+        for ([[maybe_unused]] const auto& e : fs::directory_iterator(d))
+            ++files;
+        CHECK(files == 4); // bad.off, out.ply, stdout.txt, stderr.txt
+
+        // unwritable destination directory
+        write(d / "tet.off", kTetraOff);
+        const Result w = run("normalize " + (d / "tet.off").string() + " -o /nonexistent_dir/x.ply", d);
+        CHECK(w.code != 0);
+        CHECK(w.err.find("/nonexistent_dir") != std::string::npos);
+    }
+
+    TEST_CASE("normalize and stats --json report the documented keys")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_json");
+        const fs::path sample = meshres::test::samples_dir() / "fandisk.off";
+        REQUIRE(fs::exists(sample));
+        const Result n = run("normalize " + sample.string() + " -o " + (d / "n.ply").string() +
+                                 " --resolution 2x --max-shape-change 0.1% --json -q --histogram " +
+                                 (d / "h.svg").string(),
+                             d);
+        REQUIRE(n.code == 0);
+        for (const char* key : {"splits", "collapses", "seconds", "resolution_before", "resolution_after",
+                                "spread_before", "spread_after"})
+            CHECK(n.out.find(std::string("\"") + key + "\"") != std::string::npos);
+        CHECK(slurp(d / "h.svg").find("<svg") != std::string::npos);
+        const Result s = run("stats " + (d / "n.ply").string() + " --json --ref " + sample.string(), d);
+        REQUIRE(s.code == 0);
+        for (const char* key : {"vertices", "faces", "edges", "boundary_loops", "components", "euler", "resolution",
+                                "spread", "q1", "q3", "min_edge", "max_edge", "min_angle_deg", "hausdorff",
+                                "hausdorff_relative"})
+            CHECK(s.out.find(std::string("\"") + key + "\"") != std::string::npos);
+
+        // determinism through the CLI: byte-identical files
+        const Result n2 = run("normalize " + sample.string() + " -o " + (d / "n2.ply").string() + " -q", d);
+        REQUIRE(n2.code == 0);
+        CHECK(slurp(d / "n.ply") == slurp(d / "n2.ply"));
+    }
+
+    TEST_CASE("sample generates every kind and bad arguments are refused")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_sample");
+        for (const char* kind : {"cube", "blob", "range", "terrain", "sphere"})
+        {
+            CAPTURE(kind);
+            const Result r = run(std::string("sample ") + kind + " -n 2000 -o " + (d / (std::string(kind) + ".ply")).string(), d);
+            CHECK(r.code == 0);
+            CHECK(fs::file_size(d / (std::string(kind) + ".ply")) > 1000);
+        }
+        CHECK(run("sample teapot -o " + (d / "t.ply").string(), d).code != 0);
+        write(d / "tet.off", kTetraOff);
+        CHECK(run("normalize " + (d / "tet.off").string() + " -o " + (d / "o.ply").string() + " --resolution abc", d)
+                  .code != 0);
+        CHECK(run("normalize " + (d / "tet.off").string() + " -o " + (d / "o.ply").string() + " --resolution 1%", d)
+                  .code != 0);
+    }
+}

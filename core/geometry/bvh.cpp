@@ -24,12 +24,18 @@ constexpr unsigned kMaxDepth = kSahDepth + 34;
 // Below this many triangles a second build thread costs more than it saves.
 constexpr std::size_t kParallelBuildThreshold = 1u << 16;
 
+// Plain aggregate (no member initializers) so that arrays of bins cost
+// nothing to declare; start from Box::empty().
 struct Box
 {
-    float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
-                   std::numeric_limits<float>::infinity()};
-    float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                   -std::numeric_limits<float>::infinity()};
+    float lo[3];
+    float hi[3];
+
+    static Box empty()
+    {
+        constexpr float inf = std::numeric_limits<float>::infinity();
+        return {{inf, inf, inf}, {-inf, -inf, -inf}};
+    }
 
     void extend(const Box& b)
     {
@@ -81,7 +87,7 @@ struct Split
 
 Range bound_range(const Prim* prims, std::uint32_t begin, std::uint32_t end)
 {
-    Range r{begin, end, {}, {}};
+    Range r{begin, end, Box::empty(), Box::empty()};
     for (std::uint32_t i = begin; i < end; ++i)
     {
         r.box.extend(prims[i].box);
@@ -123,8 +129,10 @@ Split sah_split(Prim* prims, const Range& r, unsigned n_bins)
 
     // Only the bins in use are reset: clearing all 64 for each of the ~F/2
     // nodes would dominate the build.
-    std::array<Box, 64> bin_box, bin_cbox; // Box's initializers are cheap but run 64 times; see note below
+    std::array<Box, 64> bin_box, bin_cbox;
     std::array<std::uint32_t, 64> bin_count;
+    std::fill_n(bin_box.begin(), n_bins, Box::empty());
+    std::fill_n(bin_cbox.begin(), n_bins, Box::empty());
     std::fill_n(bin_count.begin(), n_bins, 0u);
     for (std::uint32_t i = r.begin; i < r.end; ++i)
     {
@@ -137,7 +145,7 @@ Split sah_split(Prim* prims, const Range& r, unsigned n_bins)
     // Sweep from the right, then from the left, evaluating the SAH cost of
     // splitting between bin j-1 and bin j.
     std::array<double, 64> right_cost{};
-    Box acc;
+    Box acc = Box::empty();
     std::uint32_t n_acc = 0;
     for (unsigned j = n_bins - 1; j > 0; --j)
     {
@@ -147,7 +155,7 @@ Split sah_split(Prim* prims, const Range& r, unsigned n_bins)
     }
     double best_cost = std::numeric_limits<double>::infinity();
     unsigned best = 1;
-    acc = Box{};
+    acc = Box::empty();
     n_acc = 0;
     for (unsigned j = 1; j < n_bins; ++j)
     {
@@ -166,7 +174,7 @@ Split sah_split(Prim* prims, const Range& r, unsigned n_bins)
     if (m == r.begin || m == r.end) // cannot happen for a finite extent, but never build an empty child
         return median_split(prims, r);
 
-    Split s{m, {r.begin, m, {}, {}}, {m, r.end, {}, {}}};
+    Split s{m, {r.begin, m, Box::empty(), Box::empty()}, {m, r.end, Box::empty(), Box::empty()}};
     for (unsigned j = 0; j < n_bins; ++j)
     {
         Range& side = j < best ? s.left : s.right;
@@ -252,6 +260,7 @@ void TriangleBvh::build(std::span<const Eigen::Vector3f> positions, std::span<co
     for (std::uint32_t f = 0; f < n; ++f)
     {
         Prim& p = prims[f];
+        p.box = Box::empty();
         for (const std::uint32_t v : triangles[f])
         {
             if (v >= positions.size())

@@ -11,7 +11,10 @@
 #include "core/error.h"
 #include "core/normalize/edge_queue.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <utility>
 #include <chrono>
 #include <cmath>
 
@@ -42,6 +45,16 @@ public:
     {
         const auto t0 = std::chrono::steady_clock::now();
         face_bound_.assign(m_.faces_size(), 0.0);
+        reference_normal_.resize(m_.faces_size(), Eigen::Vector3f::Zero());
+        for (std::uint32_t f = 0; f < m_.faces_size(); ++f)
+        {
+            if (m_.is_deleted(Face(f)))
+                continue;
+            Vertex v[3];
+            m_.face_vertices(Face(f), v);
+            const Eigen::Vector3d n = (m_.point(v[1]) - m_.point(v[0])).cross(m_.point(v[2]) - m_.point(v[0]));
+            reference_normal_[f] = n.norm() > 0 ? Eigen::Vector3f(n.normalized().cast<float>()) : Eigen::Vector3f::Zero();
+        }
         grow_edges();
         heap_.reserve(m_.edges_size());
         for (std::uint32_t e = 0; e < m_.edges_size(); ++e)
@@ -162,7 +175,7 @@ private:
     void measure(Edge e, double l)
     {
         ++report_.evaluations;
-        const CollapseCandidate c = evaluate_collapse(m_, e, rules_, scratch_);
+        const CollapseCandidate c = evaluate_collapse(m_, e, rules_, scratch_, reference_normal_);
         dirty_[e.idx] = 0;
         if (!c.ok)
         {
@@ -204,10 +217,14 @@ private:
         const Halfedge t = m_.split(e, ev.position);
         ev.new_vertex = m_.from_vertex(t);
         face_bound_.resize(m_.faces_size(), 0.0);
-        if (fh.is_valid())
-            face_bound_[m_.face(t).idx] = face_bound_[fh.idx];
-        if (fo.is_valid())
-            face_bound_[m_.face(SurfaceMesh::opposite(t)).idx] = face_bound_[fo.idx];
+        reference_normal_.resize(m_.faces_size(), Eigen::Vector3f::Zero());
+        for (const auto& [parent, child] : {std::pair{fh, m_.face(t)}, std::pair{fo, m_.face(SurfaceMesh::opposite(t))}})
+        {
+            if (!parent.is_valid())
+                continue;
+            face_bound_[child.idx] = face_bound_[parent.idx];
+            reference_normal_[child.idx] = reference_normal_[parent.idx];
+        }
         grow_edges();
         ++report_.splits;
         touch_region(ev.new_vertex);
@@ -266,6 +283,7 @@ private:
     double lmin_ = 0, lmax_ = 0;
     std::size_t cap_ = 0;
     std::vector<double> face_bound_; // accumulated shape change b(f)
+    std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from
     std::vector<std::uint8_t> dirty_;
     std::vector<Candidate> cand_;
     IndexedEdgeHeap<4> heap_;

@@ -104,7 +104,7 @@ Eigen::Vector3d collapse_position(const SurfaceMesh& mesh, Halfedge h, CollapseP
 }
 
 CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
-                                    ShapeChangeScratch& s)
+                                    ShapeChangeScratch& s, const std::vector<Eigen::Vector3f>& reference_normals)
 {
     CollapseCandidate out;
     const Halfedge h0 = SurfaceMesh::halfedge(e, 0);
@@ -248,6 +248,8 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         if (!(nn.dot(n) > 0.0))
             return out.refusal = CollapseRefusal::fold, out;
         if (nn.dot(no) < cos_limit * an * no.norm())
+            return out.refusal = CollapseRefusal::normal_change, out;
+        if (!reference_normals.empty() && !(nn.dot(reference_normals[s.old_faces[i].idx].cast<double>()) > 0.0))
             return out.refusal = CollapseRefusal::normal_change, out;
     }
 

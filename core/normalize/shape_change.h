@@ -96,8 +96,12 @@ struct ShapeChangeScratch
 /// collapses into a boundary one), the new position, checks topology
 /// (`SurfaceMesh::is_collapse_ok`) and geometry (`CollapseRules`), and bounds
 /// the shape change. Never modifies the mesh.
+/// `reference_normals`, when not empty, holds per face the unit normal of the
+/// input face it descends from; a collapse is also refused when a new face
+/// turns more than 90° from it, so that small turns cannot add up to a flip.
 CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
-                                    ShapeChangeScratch& scratch);
+                                    ShapeChangeScratch& scratch,
+                                    const std::vector<Eigen::Vector3f>& reference_normals = {});
 
 /// Equation (4) of the paper for edge h's EdgeStar, or the midpoint (see
 /// `CollapsePlacement`). Exposed for tests.
