@@ -299,7 +299,7 @@ TEST_SUITE("generators")
     {
         for (const int res : {4, 7, 10, 13, 32, 50})
             for (const std::uint64_t seed : {1, 2, 3, 42})
-                for (const int bumps : {0, 6, 64}) {
+                for (const int bumps : {0, 6, 20}) {
                     CAPTURE(res);
                     CAPTURE(seed);
                     CAPTURE(bumps);
@@ -469,6 +469,7 @@ TEST_SUITE("generators")
         CHECK_THROWS_AS(make_blob({.resolution = 5000}), InvalidArgument);
         CHECK_THROWS_AS(make_blob({.size = -1.0f}), InvalidArgument);
         CHECK_THROWS_AS(make_blob({.bumps = -1}), InvalidArgument);
+        CHECK_THROWS_AS(make_blob({.bumps = 21}), InvalidArgument);
         CHECK_THROWS_AS(make_range_image({.width = 1}), InvalidArgument);
         CHECK_THROWS_AS(make_range_image({.width = 100000, .height = 100000}), InvalidArgument);
         CHECK_THROWS_AS(make_range_image({.discontinuity_factor = 1.0f}), InvalidArgument);

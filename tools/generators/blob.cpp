@@ -36,7 +36,7 @@ struct Bump
 class StarField
 {
 public:
-    StarField(const BlobOptions& o)
+    explicit StarField(const BlobOptions& o)
     {
         detail::Rng rng(o.seed);
         for (double& a : inv_axis2_) {
@@ -53,7 +53,8 @@ public:
         }
         // Scale so the largest radius is 85 % of the half box. The maximum is
         // taken over the bump centres and a 6×24² cube-map of directions; the
-        // margin covers what the sampling misses.
+        // 15 % margin covers what the sampling misses (and the box boundary is
+        // forced outside regardless, so the surface is closed either way).
         double max_shape = 0.0;
         for (const Bump& b : bumps_)
             max_shape = std::max(max_shape, shape(b.dir));
@@ -159,7 +160,7 @@ private:
 /// One pass of the sweep. The grid is cut into blocks of kBlock³ cells;
 /// blocks that StarField::classify() proves to lie on one side of the surface
 /// are skipped, so only a band of blocks around the surface is sampled and
-/// polygonised (O(resolution²) work instead of O(resolution³)). Within a
+/// polygonised (work about proportional to the surface, not the volume). Within a
 /// layer of blocks the sweep goes slab by slab; vertex ids live in per-slice
 /// arrays indexed by grid edge, reset through a list of the slots used.
 /// With Emit = false it only counts the vertices and triangles the emitting
@@ -363,7 +364,7 @@ void validate(const BlobOptions& o)
     detail::require(o.size > 0.0f && std::isfinite(o.size), kWho, "size must be positive and finite");
     detail::require(o.resolution >= 4 && o.resolution <= 2048, kWho,
                     "resolution must be in [4, 2048] (got " + std::to_string(o.resolution) + ")");
-    detail::require(o.bumps >= 0 && o.bumps <= 64, kWho, "bumps must be in [0, 64] (got " + std::to_string(o.bumps) + ")");
+    detail::require(o.bumps >= 0 && o.bumps <= 20, kWho, "bumps must be in [0, 20] (got " + std::to_string(o.bumps) + ")");
 }
 
 } // namespace

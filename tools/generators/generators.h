@@ -14,10 +14,11 @@
 ///
 /// Every generator is a pure function of its options: the same options give
 /// bit-identical output. Randomness comes from an explicit `seed` through
-/// SplitMix64 and only +, −, ×, ÷ and sqrt are applied to it (no libm
+/// SplitMix64 and only +, −, ×, ÷, sqrt and floor are applied to it (no libm
 /// transcendental functions, no std::*_distribution), so the output is also
-/// the same across standard libraries on IEEE 754 hardware (barring compiler
-/// FMA contraction). Triangles are counter-clockwise seen from outside (for the
+/// the same across compilers and standard libraries on IEEE 754 hardware
+/// (checked: GCC 12 -O0/-O2 and Clang 14 -O3 agree bit for bit), barring
+/// FMA contraction (e.g. -march with FMA plus -ffp-contract=fast). Triangles are counter-clockwise seen from outside (for the
 /// open meshes: from the sensor / from above). No output has degenerate
 /// (zero-area) faces or unreferenced vertices. Lengths are in model units.
 ///
@@ -74,10 +75,11 @@ struct BlobOptions
     /// within 85 % of it.
     float size = 1.0f;
     /// Grid cells per axis, in [4, 2048]. Output grows as resolution²
-    /// (about 11.6·resolution² triangles with the default seed and bumps;
-    /// 293 gives 1.0 M, 587 gives 4.0 M).
+    /// (about 10.8·resolution² triangles with the default seed and bumps,
+    /// varying with the seed; 305 gives 1.0 M, 609 gives 4.0 M).
     int resolution = 64;
-    /// Seeded bumps and dents on a seeded ellipsoid, in [0, 64].
+    /// Seeded bumps and dents on a seeded ellipsoid, in [0, 20]. (More make
+    /// thin spikes that only fine grids resolve.)
     int bumps = 6;
     std::uint64_t seed = 1;
 };
@@ -91,10 +93,10 @@ struct BlobOptions
 /// edges with the interpolation parameter clamped to [0.01, 0.99] so no face
 /// is degenerate (shape error below 1 % of a cell). Always closed and
 /// 2-manifold. The continuous surface is star-shaped, hence one component of
-/// genus 0; the polygonisation has the same topology at resolution >= 10 in
-/// every case we tried (850 combinations of resolution, seed and bumps) and
-/// at resolution 8–9 with the default bumps (600 seeds), while coarser grids
-/// or many bumps can pinch off or bridge thin bumps.
+/// genus 0. The polygonisation had that topology in every case we tried at
+/// resolution >= 10 (2 500 combinations: resolution 10–48, 50 seeds, 0–20
+/// bumps) and at resolution 8–9 with the default bumps (600 seeds); coarser
+/// grids can pinch off or bridge thin bumps.
 /// \throws InvalidArgument on options out of range or output too large.
 IndexedMesh make_blob(const BlobOptions& options = {});
 
@@ -110,12 +112,15 @@ struct RangeImageOptions
     /// edges is longer than this × the median 3-D distance between
     /// 4-neighbour pixels. In (1, 1000].
     float discontinuity_factor = 4.0f;
-    /// Number of disc-shaped dropouts (specular reflections), in [0, 1000].
+    /// Number of disc-shaped dropouts (specular reflections), in [0, 1000];
+    /// placed at seeded spots, apart from each other and from the image
+    /// border (fewer when the image is too small to fit them).
     int holes = 4;
     /// Mean dropout radius as a fraction of min(width, height), in [0, 0.25].
     float hole_radius = 0.04f;
     /// Uniform range noise amplitude, in pixel pitches, in [0, 1].
     float noise = 0.0f;
+    /// Drives the dropouts and the noise; the scene itself is fixed.
     std::uint64_t seed = 1;
 };
 
@@ -167,7 +172,7 @@ IndexedMesh make_terrain(const TerrainOptions& options = {});
 /// Options for make_sphere().
 struct SphereOptions
 {
-    /// Mean radius, > 0. Centred at the origin.
+    /// Base radius, > 0. Centred at the origin.
     float radius = 1.0f;
     /// Subdivisions of each icosahedron edge, >= 1: 20·f² triangles,
     /// 10·f²+2 vertices (f = 224 gives 1 003 520 triangles).
