@@ -65,7 +65,8 @@ public:
         }
     }
 
-    /// Skips the rest of the current line; false when there is no next line.
+    /// Skips the rest of the current line; false when there is no next line
+    /// (a final newline does not start one, so EOF errors name the last line).
     bool next_line()
     {
         const void* nl = p_ == end_ ? nullptr : std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_));
