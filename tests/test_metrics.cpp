@@ -497,10 +497,33 @@ TEST_SUITE("metrics")
             p.y() -= 1.f;
             p.z() = p.x();
         }
+        // Uneven faces (x -> x², small near x = 0 where the distance is small) so that an
+        // estimator that did not weight faces by area would be biased low.
+        IndexedMesh square = grid(8, 8);
+        for (Vector3f& p : square.positions)
+            p.x() = p.x() * p.x();
         const TriangleBvh bvh(tilted);
-        const DirectedHausdorff d = directed_hausdorff(grid(4, 4), tilted, bvh);
+        const DirectedHausdorff d = directed_hausdorff(square, tilted, bvh);
         CHECK(d.max == doctest::Approx(1 / std::sqrt(2.0)).epsilon(1e-6));
         CHECK(d.mean == doctest::Approx(1 / (2 * std::sqrt(2.0))).epsilon(2e-3));
+    }
+
+    TEST_CASE("hausdorff: every face gets a sample, even when the budget is one per face")
+    {
+        // One big face and many tiny ones: proportional allocation alone would skip the tiny ones.
+        IndexedMesh m = grid(30, 30, 0.01, 0.01);
+        const auto base = std::uint32_t(m.positions.size());
+        m.positions.insert(m.positions.end(), {{0, 0, 1}, {10, 0, 1}, {0, 10, 1}});
+        m.triangles.push_back({base, base + 1, base + 2});
+        HausdorffOptions o;
+        o.min_samples = 0;
+        o.max_samples = m.n_faces();
+        const TriangleBvh bvh(m);
+        const DirectedHausdorff d = directed_hausdorff(m, m, bvh, o);
+        CHECK(d.face_samples == m.n_faces());
+        CHECK(d.rounds == 1);
+        CHECK(std::isfinite(d.mean));
+        CHECK(d.mean < 1e-9);
     }
 
     TEST_CASE("hausdorff: one sphere vertex pushed out by d")
@@ -652,7 +675,9 @@ TEST_SUITE("metrics")
         const std::string empty = histogram_svg(std::vector<double>{});
         CHECK(empty.find("no edges") != std::string::npos);
         CHECK_MESSAGE(balanced_xml(empty, why), why);
-        CHECK_THROWS_AS(histogram_svg(v, HistogramSvgOptions{.bins = 0}), InvalidArgument);
+        HistogramSvgOptions no_bins;
+        no_bins.bins = 0;
+        CHECK_THROWS_AS(histogram_svg(v, no_bins), InvalidArgument);
 
         const std::string mesh_svg = histogram_svg(grid(1, 1));
         CHECK(mesh_svg.find("median = 1<") != std::string::npos);

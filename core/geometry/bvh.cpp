@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <string>
 #include <thread>
 
@@ -184,17 +185,15 @@ Split sah_split(Prim* prims, const Range& r, unsigned n_bins)
     return s;
 }
 
-struct BuiltNode
+detail::BvhNode make_node(const Box& box, std::uint32_t index, std::uint32_t count)
 {
-    Box box;
-    std::uint32_t index;
-    std::uint32_t count;
-};
+    return {{box.lo[0], box.lo[1], box.lo[2]}, {box.hi[0], box.hi[1], box.hi[2]}, index, count};
+}
 
-// Builds the subtree over `root` depth-first into `out` (left child directly
-// after its parent; right child indices local to `out`). Returns the depth.
+// Appends the subtree over `root` depth-first to `out` (left child directly
+// after its parent; right child indices are positions in `out`). Returns the depth.
 unsigned build_subtree(Prim* prims, const Range& root, unsigned root_depth, const BvhOptions& opt,
-                       std::vector<BuiltNode>& out)
+                       std::vector<detail::BvhNode>& out)
 {
     struct Task
     {
@@ -213,7 +212,7 @@ unsigned build_subtree(Prim* prims, const Range& root, unsigned root_depth, cons
         const auto self = static_cast<std::uint32_t>(out.size());
         if (t.parent != npos)
             out[t.parent].index = self;
-        out.push_back({t.range.box, t.range.begin, 0});
+        out.push_back(make_node(t.range.box, t.range.begin, 0));
         max_depth = std::max(max_depth, t.depth);
 
         const std::uint32_t n = t.range.end - t.range.begin;
@@ -273,77 +272,76 @@ void TriangleBvh::build(std::span<const Eigen::Vector3f> positions, std::span<co
         p.face = f;
     }
 
-    std::vector<BuiltNode> built;
-    built.reserve(2 * static_cast<std::size_t>(n) / options.leaf_size + 1);
+    // Typical SAH trees with leaf_size 4 have 0.55-0.7 n nodes; reserving
+    // generously costs address space only, the surplus is trimmed below.
+    const auto node_estimate = [&](std::size_t count) { return 3 * count / options.leaf_size + 16; };
+    nodes_.reserve(node_estimate(n));
     const Range root = bound_range(prims.data(), 0, n);
     if (n < kParallelBuildThreshold)
     {
-        depth_ = build_subtree(prims.data(), root, 1, options, built);
+        depth_ = build_subtree(prims.data(), root, 1, options, nodes_);
     }
     else
     {
-        // Split the root here and build its two subtrees on two threads, then
-        // splice: root, left subtree, right subtree (right indices shifted).
+        // Split the root here; the left subtree is built in place on this
+        // thread while a worker builds the right one, which is then appended
+        // with its child indices shifted.
         const Split s = sah_split(prims.data(), root, options.bins);
-        std::vector<BuiltNode> right_nodes;
+        std::vector<Node> right_nodes;
         unsigned right_depth = 0;
+        std::exception_ptr right_error;
         std::thread worker([&] {
-            right_nodes.reserve(2 * static_cast<std::size_t>(s.right.end - s.right.begin) / options.leaf_size + 1);
-            right_depth = build_subtree(prims.data(), s.right, 2, options, right_nodes);
+            try
+            {
+                right_nodes.reserve(node_estimate(s.right.end - s.right.begin));
+                right_depth = build_subtree(prims.data(), s.right, 2, options, right_nodes);
+            }
+            catch (...) // e.g. bad_alloc: rethrown on the calling thread
+            {
+                right_error = std::current_exception();
+            }
         });
-        built.push_back({root.box, 0, 0});
         unsigned left_depth = 0;
         try
         {
-            std::vector<BuiltNode> left_nodes;
-            left_nodes.reserve(2 * static_cast<std::size_t>(s.left.end - s.left.begin) / options.leaf_size + 1);
-            left_depth = build_subtree(prims.data(), s.left, 2, options, left_nodes);
-            worker.join();
-            const auto shift_into = [&](const std::vector<BuiltNode>& part) {
-                const auto offset = static_cast<std::uint32_t>(built.size());
-                for (BuiltNode node : part)
-                {
-                    if (node.count == 0)
-                        node.index += offset;
-                    built.push_back(node);
-                }
-            };
-            shift_into(left_nodes);
-            built[0].index = static_cast<std::uint32_t>(built.size());
-            shift_into(right_nodes);
+            nodes_.push_back(make_node(root.box, 0, 0));
+            left_depth = build_subtree(prims.data(), s.left, 2, options, nodes_);
         }
         catch (...)
         {
-            if (worker.joinable())
-                worker.join();
+            worker.join();
             throw;
+        }
+        worker.join();
+        if (right_error)
+            std::rethrow_exception(right_error);
+        const auto offset = static_cast<std::uint32_t>(nodes_.size());
+        nodes_[0].index = offset;
+        for (Node node : right_nodes)
+        {
+            if (node.count == 0)
+                node.index += offset;
+            nodes_.push_back(node);
         }
         depth_ = std::max(left_depth, right_depth);
     }
 
-    nodes_.resize(built.size());
-    for (std::size_t i = 0; i < built.size(); ++i)
-    {
-        Node& d = nodes_[i];
-        for (int k = 0; k < 3; ++k)
-        {
-            d.lo[k] = built[i].box.lo[k];
-            d.hi[k] = built[i].box.hi[k];
-        }
-        d.index = built[i].index;
-        d.count = built[i].count;
-    }
-    std::vector<BuiltNode>().swap(built);
-
+    // Slot order is final: keep the face ids, drop the build records, then
+    // copy the coordinates, so the three never coexist.
     face_ids_.resize(n);
+    for (std::uint32_t s = 0; s < n; ++s)
+        face_ids_[s] = prims[s].face;
+    std::vector<Prim>().swap(prims);
+    if (nodes_.capacity() - nodes_.size() > nodes_.size() / 8)
+        nodes_.shrink_to_fit();
+
     tris_.resize(n);
     for (std::uint32_t s = 0; s < n; ++s)
     {
-        const std::uint32_t f = prims[s].face;
-        face_ids_[s] = f;
+        const Triangle& t = triangles[face_ids_[s]];
         for (int c = 0; c < 3; ++c)
             for (int k = 0; k < 3; ++k)
-                tris_[s].v[3 * c + k] = positions[triangles[f][c]][k];
+                tris_[s].v[3 * c + k] = positions[t[c]][k];
     }
 }
 

@@ -14,7 +14,8 @@
 /// does not keep a reference to the mesh.
 ///
 /// Memory: 32 bytes per node (~0.5–0.8 nodes per triangle) plus 40 bytes per
-/// triangle, i.e. roughly 56–66 bytes per input triangle.
+/// triangle, i.e. roughly 56–66 bytes per input triangle once built; the
+/// build peaks at about 70 bytes per triangle.
 
 #include "core/indexed_mesh.h"
 
@@ -27,6 +28,17 @@
 #include <vector>
 
 namespace meshres {
+
+namespace detail {
+/// A BVH node: bounds plus either a triangle range (leaf) or the right child.
+struct BvhNode
+{
+    float lo[3];
+    float hi[3];
+    std::uint32_t index; ///< leaf: first slot; interior: right child (left child is this + 1)
+    std::uint32_t count; ///< leaf: number of triangles (> 0); interior: 0
+};
+} // namespace detail
 
 /// Build parameters for TriangleBvh.
 struct BvhOptions
@@ -92,13 +104,7 @@ public:
     std::size_t memory_bytes() const;
 
 private:
-    struct Node
-    {
-        float lo[3];
-        float hi[3];
-        std::uint32_t index; ///< leaf: first slot; interior: right child (left child is this + 1)
-        std::uint32_t count; ///< leaf: number of triangles (> 0); interior: 0
-    };
+    using Node = detail::BvhNode;
     struct PackedTriangle
     {
         float v[9]; ///< a, b, c

@@ -76,10 +76,12 @@ inline TriangleClosestPoint closest_point_on_triangle_edges(const Eigen::Vector3
 ///
 /// Exact up to floating-point rounding for every triangle, including
 /// degenerate ones (zero area, collinear or coincident vertices), for which
-/// the result is the closest point on the edges. Triangles whose sine of
-/// the largest angle is below ~1e-7 are treated as degenerate; the error
-/// this introduces is bounded by the triangle's width, i.e. ~1e-7 of its
-/// size. Never throws; NaN-free for finite input. Orientation-independent.
+/// the result is the closest point on the edges. A triangle is treated as
+/// degenerate when |ab × ac|² <= 1e-14 |ab|² |ac|² (its angle at `a` is
+/// within ~1e-7 rad of 0 or 180°); the error this introduces is bounded by
+/// the triangle's width, ~1e-7 of its size. The barycentrics cost nothing
+/// extra (they fall out of the region tests). Never throws; NaN-free for
+/// finite input; independent of the triangle's orientation.
 inline TriangleClosestPoint closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c)
 {
