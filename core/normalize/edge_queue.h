@@ -15,7 +15,7 @@ namespace meshres {
 
 struct EdgeKey
 {
-    double primary;   ///< W·C (the paper's ordering)
+    float primary;    ///< W·C (the paper's ordering); float keeps an entry at 12 bytes
     float secondary;  ///< W alone: among equal W·C, the length furthest from L0 first
     std::uint32_t edge;
 
@@ -92,7 +92,8 @@ public:
     void reserve(std::size_t n)
     {
         heap_.reserve(n);
-        pos_.reserve(n);
+        if (pos_.size() < n)
+            pos_.resize(n, npos); // grown once here, not by 1.5x steps while filling
     }
 
 private:

@@ -2,9 +2,10 @@
 // Length normalization: the priority-queue loop of Johnson & Hebert 1998,
 // Figure 4, with the accumulated shape change of §2.5 kept per face as a
 // rigorous bound (see normalizer.h) and lazy re-evaluation: an edge whose
-// EdgeStar changed is re-queued with a lower bound of its key and measured
-// only when it reaches the top, which keeps the pop order exact while most
-// invalidated edges are never measured twice.
+// EdgeStar changed is marked stale, keeps an estimate of its key, and is
+// measured again only when it reaches the top of the queue. The bound stays
+// rigorous (nothing is applied unmeasured); the order is best-first up to
+// the estimates.
 
 #include "core/normalize/normalizer.h"
 
@@ -17,6 +18,7 @@
 #include <utility>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace meshres {
 
@@ -27,6 +29,15 @@ double edge_length_weight(double length, double resolution, double spread)
 }
 
 namespace {
+
+// float(x) rounded towards +inf, so that a stored bound never shrinks.
+float round_up(double x)
+{
+    float f = float(x);
+    if (double(f) < x)
+        f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
+}
 
 class Normalizer
 {
@@ -44,7 +55,7 @@ public:
     NormalizeReport run()
     {
         const auto t0 = std::chrono::steady_clock::now();
-        face_bound_.assign(m_.faces_size(), 0.0);
+        face_bound_.assign(m_.faces_size(), 0.0f);
         reference_normal_.resize(m_.faces_size(), Eigen::Vector3f::Zero());
         for (std::uint32_t f = 0; f < m_.faces_size(); ++f)
         {
@@ -57,9 +68,15 @@ public:
         }
         grow_edges();
         heap_.reserve(m_.edges_size());
+        // Initial keys use a cheap estimate of the collapse cost (the fold
+        // across the edge) instead of measuring every edge up front: edges
+        // consumed by their neighbours' collapses are then never measured.
         for (std::uint32_t e = 0; e < m_.edges_size(); ++e)
             if (!m_.is_deleted(Edge(e)))
+            {
+                cand_[e].shape_change = float(fold_estimate(Edge(e)));
                 update_edge(e);
+            }
 
         std::size_t ops = 0;
         while (!heap_.empty())
@@ -105,6 +122,22 @@ public:
 private:
     double weight(double l) const { return edge_length_weight(l, opt_.resolution, opt_.spread); }
 
+    // l·(1 − cos θ)/4 for the dihedral angle θ across e: zero when flat,
+    // of the order of the sagitta a collapse would leave at a bend.
+    double fold_estimate(Edge e) const
+    {
+        const Halfedge h = SurfaceMesh::halfedge(e, 0), o = SurfaceMesh::halfedge(e, 1);
+        if (m_.is_boundary(h) || m_.is_boundary(o))
+            return 0.0;
+        const Eigen::Vector3d a = m_.point(m_.from_vertex(h)), b = m_.point(m_.to_vertex(h));
+        const Eigen::Vector3d c = m_.point(m_.to_vertex(m_.next(h))), d = m_.point(m_.to_vertex(m_.next(o)));
+        const Eigen::Vector3d n1 = (b - a).cross(c - a), n2 = (a - b).cross(d - b);
+        const double den = n1.norm() * n2.norm();
+        if (!(den > 0.0))
+            return 0.0;
+        return 0.25 * (b - a).norm() * (1.0 - n1.dot(n2) / den);
+    }
+
     double adjacent_bound(Edge e) const
     {
         double b = 0;
@@ -112,7 +145,7 @@ private:
         {
             const Face f = m_.face(SurfaceMesh::halfedge(e, i));
             if (f.is_valid())
-                b = std::max(b, face_bound_[f.idx]);
+                b = std::max(b, double(face_bound_[f.idx]));
         }
         return b;
     }
@@ -143,10 +176,17 @@ private:
             return;
         }
         const double w = weight(l);
-        const double b = adjacent_bound(Edge(e));
+        double c = adjacent_bound(Edge(e));
         if (l < lmin_)
+        {
+            // Keyed by the last measured C (or C_MAX after a refusal) rather
+            // than the lower bound: a star that changed usually costs about
+            // what it did, and most edges are invalidated several times
+            // before they reach the top, so each is measured once, there.
             dirty_[e] = 1;
-        heap_.push_or_update({w * b, float(w), e});
+            c = std::max(c + double(cand_[e].shape_change), double(cand_[e].total));
+        }
+        heap_.push_or_update({float(w * c), float(w), e});
     }
 
     // The star of e changed but not its length: its measure is stale.
@@ -179,6 +219,7 @@ private:
         dirty_[e.idx] = 0;
         if (!c.ok)
         {
+            cand_[e.idx].total = float(opt_.max_shape_change);
             ++report_.refused_collapses;
             ++report_.refused_by_reason[static_cast<int>(c.refusal)];
             return;
@@ -188,18 +229,19 @@ private:
         for (const Vertex v : {v0, v1})
             m_.for_each_outgoing(v, [&](Halfedge h) {
                 if (m_.face(h).is_valid())
-                    star_bound = std::max(star_bound, face_bound_[m_.face(h).idx]);
+                    star_bound = std::max(star_bound, double(face_bound_[m_.face(h).idx]));
             });
-        const double total = star_bound + c.shape_change;
-        if (!(total <= opt_.max_shape_change))
+        const float total = round_up(star_bound + c.shape_change);
+        if (!(double(total) <= opt_.max_shape_change))
         {
+            cand_[e.idx].total = float(opt_.max_shape_change);
             ++report_.refused_collapses;
             ++report_.refused_by_reason[0];
             return;
         }
-        cand_[e.idx] = {c.position, total, c.halfedge.idx & 1u, c.shape_change};
+        cand_[e.idx] = {c.position, total, float(c.shape_change), std::uint8_t(c.halfedge.idx & 1u)};
         const double w = weight(l);
-        heap_.push_or_update({w * total, float(w), e.idx});
+        heap_.push_or_update({float(w * total), float(w), e.idx});
     }
 
     void split(Edge e)
@@ -216,7 +258,7 @@ private:
 
         const Halfedge t = m_.split(e, ev.position);
         ev.new_vertex = m_.from_vertex(t);
-        face_bound_.resize(m_.faces_size(), 0.0);
+        face_bound_.resize(m_.faces_size(), 0.0f);
         reference_normal_.resize(m_.faces_size(), Eigen::Vector3f::Zero());
         for (const auto& [parent, child] : {std::pair{fh, m_.face(t)}, std::pair{fo, m_.face(SurfaceMesh::opposite(t))}})
         {
@@ -262,19 +304,20 @@ private:
             if (m_.face(hv).is_valid())
                 face_bound_[m_.face(hv).idx] = c.total;
         });
-        report_.max_accumulated_shape_change = std::max(report_.max_accumulated_shape_change, c.total);
+        report_.max_accumulated_shape_change = std::max(report_.max_accumulated_shape_change, double(c.total));
         ++report_.collapses;
         touch_region(ev.kept);
         if (opt_.observer)
             opt_.observer->on_collapse(ev);
     }
 
+    // 24 bytes per edge: this array is the normalizer's largest.
     struct Candidate
     {
         Eigen::Vector3f position;
-        double total = 0;         // C = max b over EdgeStar + D
-        unsigned direction = 0;   // which halfedge of the edge collapses
-        double shape_change = 0;  // D alone
+        float total = 0;          // C = max b over EdgeStar + D, rounded up
+        float shape_change = 0;   // D alone (an estimate until measured)
+        std::uint8_t direction = 0; // which halfedge of the edge collapses
     };
 
     SurfaceMesh& m_;
@@ -282,7 +325,7 @@ private:
     CollapseRules rules_;
     double lmin_ = 0, lmax_ = 0;
     std::size_t cap_ = 0;
-    std::vector<double> face_bound_; // accumulated shape change b(f)
+    std::vector<float> face_bound_; // accumulated shape change b(f), rounded up
     std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from
     std::vector<std::uint8_t> dirty_;
     std::vector<Candidate> cand_;

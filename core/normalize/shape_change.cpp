@@ -59,50 +59,6 @@ double segment_to_star_bound(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
 
 } // namespace
 
-Eigen::Vector3d collapse_position(const SurfaceMesh& mesh, Halfedge h, CollapsePlacement placement)
-{
-    const Vertex v0 = mesh.from_vertex(h), v1 = mesh.to_vertex(h);
-    const Eigen::Vector3d p0 = mesh.point(v0), p1 = mesh.point(v1);
-    const Eigen::Vector3d vm = 0.5 * (p0 + p1);
-    if (placement == CollapsePlacement::midpoint)
-        return vm;
-
-    // Equation (4): v = v_m − (1/N) Σ (n_i·v_m + d_i) n_i over the faces of
-    // EdgeStar(e), i.e. every face around v0 or v1, each counted once.
-    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-    int n = 0;
-    auto add_face = [&](Face f) {
-        Vertex v[3];
-        mesh.face_vertices(f, v);
-        const Eigen::Vector3d a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]);
-        Eigen::Vector3d nrm = (b - a).cross(c - a);
-        const double len = nrm.norm();
-        if (!(len > 0.0))
-            return;
-        nrm /= len;
-        offset += nrm.dot(vm - a) * nrm;
-        ++n;
-    };
-    const Face fh = mesh.face(h), fo = mesh.face(SurfaceMesh::opposite(h));
-    mesh.for_each_outgoing(v0, [&](Halfedge hv) {
-        if (mesh.face(hv).is_valid())
-            add_face(mesh.face(hv));
-    });
-    mesh.for_each_outgoing(v1, [&](Halfedge hv) {
-        const Face f = mesh.face(hv);
-        if (f.is_valid() && f != fh && f != fo)
-            add_face(f);
-    });
-    if (n == 0)
-        return vm;
-    const Eigen::Vector3d v = vm - offset / n;
-    // Fallback: a wildly off-edge result means the planes were inconsistent
-    // (e.g. a near-degenerate star); the midpoint is always on the surface.
-    if (!v.allFinite() || (v - vm).norm() > (p1 - p0).norm())
-        return vm;
-    return v;
-}
-
 CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
                                     ShapeChangeScratch& s, const std::vector<Eigen::Vector3f>& reference_normals)
 {
@@ -111,54 +67,37 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     const Vertex va = mesh.from_vertex(h0), vb = mesh.to_vertex(h0);
     const bool ba = mesh.is_boundary(va), bb = mesh.is_boundary(vb);
     const bool boundary_edge = mesh.is_boundary(e);
+    if (ba && bb && !boundary_edge)
+        return out; // would pinch the surface at a vertex
 
-    // Direction and placement (§2.7): a boundary vertex keeps its place on the
-    // boundary curve; a boundary edge collapses to a point on itself.
-    Halfedge h = h0;
-    Eigen::Vector3d p;
-    if (boundary_edge)
-    {
-        const Eigen::Vector3d q = collapse_position(mesh, h, rules.placement);
-        const Eigen::Vector3d a = mesh.point(va), b = mesh.point(vb);
-        double t = 0;
-        p = closest_point_on_segment(q, a, b, t);
-    }
-    else if (ba && bb)
-    {
-        return out; // would pinch: is_collapse_ok refuses it anyway
-    }
-    else if (ba)
-    {
-        h = SurfaceMesh::opposite(h0);
-        p = mesh.point(va);
-    }
-    else if (bb)
-    {
-        p = mesh.point(vb);
-    }
-    else
-    {
-        p = collapse_position(mesh, h, rules.placement);
-    }
+    // Direction (§2.7): an interior vertex collapses into a boundary one.
+    const Halfedge h = (ba && !boundary_edge) ? SurfaceMesh::opposite(h0) : h0;
     out.halfedge = h;
-    out.position = p.cast<float>();
-    if (!mesh.is_collapse_ok(h))
-        return out;
-    out.refusal = CollapseRefusal::long_edge;
-
+    const Halfedge o = SurfaceMesh::opposite(h);
     const Vertex v0 = mesh.from_vertex(h), v1 = mesh.to_vertex(h);
-    const Face fh = mesh.face(h), fo = mesh.face(SurfaceMesh::opposite(h));
-    const Eigen::Vector3d pv = out.position.cast<double>(); // the position actually stored
+    const Face fh = mesh.face(h), fo = mesh.face(o);
+    const Vertex vl = fh.is_valid() ? mesh.to_vertex(mesh.next(h)) : Vertex();
+    const Vertex vr = fo.is_valid() ? mesh.to_vertex(mesh.next(o)) : Vertex();
 
-    // Points: 0 = v0, 1 = v1, 2 = v (new), 3.. = ring vertices.
-    s.ring.clear();
-    s.old_faces.clear();
-    s.pts.clear();
-    s.pts.push_back(mesh.point(v0));
-    s.pts.push_back(mesh.point(v1));
-    s.pts.push_back(pv);
-    // Local index of each ring vertex, found in O(1) through a stamp array
-    // (splits can raise wing valences into the hundreds).
+    // Topology, as SurfaceMesh::is_collapse_ok, with the link condition
+    // checked through the stamp array in O(valence) instead of O(valence²).
+    if (vl == vr)
+        return out;
+    for (const Halfedge side : {h, o})
+    {
+        if (mesh.is_boundary(side))
+            continue;
+        const Halfedge s1 = mesh.next(side), s2 = mesh.next(s1);
+        if (mesh.is_boundary(SurfaceMesh::opposite(s1)) && mesh.is_boundary(SurfaceMesh::opposite(s2)))
+            return out;
+        const Vertex w = mesh.to_vertex(s1);
+        if (!mesh.is_boundary(w) && mesh.valence(w) <= 3)
+            return out;
+    }
+
+    // Local index of each star vertex through a stamp array (splits can
+    // raise wing valences into the hundreds). Points: 0 = v0, 1 = v1,
+    // 2 = v (new), 3.. = ring vertices.
     if (s.stamp.size() < mesh.vertices_size())
         s.stamp.resize(mesh.vertices_size() + mesh.vertices_size() / 4, {0, 0});
     if (++s.generation == 0)
@@ -166,6 +105,12 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         std::fill(s.stamp.begin(), s.stamp.end(), std::pair<std::uint32_t, std::uint32_t>{0, 0});
         s.generation = 1;
     }
+    s.ring.clear();
+    s.old_faces.clear();
+    s.pts.clear();
+    s.pts.push_back(mesh.point(v0));
+    s.pts.push_back(mesh.point(v1));
+    s.pts.push_back(Eigen::Vector3d::Zero()); // set once the position is known
     auto ring_index = [&](Vertex w) -> int {
         if (w == v0)
             return 0;
@@ -179,17 +124,39 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         st = {s.generation, std::uint32_t(s.ring.size() + 2)};
         return int(s.ring.size()) + 2;
     };
+    // Link condition: the neighbours of v0 are numbered first; a neighbour
+    // of v1 that already has a number, other than the wings, is common.
+    mesh.for_each_outgoing(v0, [&](Halfedge hv) { ring_index(mesh.to_vertex(hv)); });
+    const std::size_t v0_ring = s.ring.size();
+    bool link_ok = true;
+    mesh.for_each_outgoing(v1, [&](Halfedge hv) {
+        const Vertex w = mesh.to_vertex(hv);
+        if (w == v0 || w == vl || w == vr)
+            return;
+        const std::size_t before = s.ring.size();
+        ring_index(w);
+        if (s.ring.size() == before && link_ok)
+            link_ok = false;
+    });
+    (void)v0_ring;
+    if (!link_ok)
+        return out;
 
     // Old star = faces around v0 or v1; new star = the same faces minus the
-    // two that vanish, with v0 and v1 replaced by v.
+    // two that vanish, with v0 and v1 replaced by v. Face (x, a, b) is read
+    // from its halfedge x->a without a face lookup.
     thread_local std::vector<StarTriangle> old_tris, new_tris;
+    thread_local std::vector<Eigen::Vector3d> old_normals;
     old_tris.clear();
     new_tris.clear();
-    auto add_face = [&](Face f) {
-        Vertex v[3];
-        mesh.face_vertices(f, v);
-        StarTriangle t{ring_index(v[0]), ring_index(v[1]), ring_index(v[2])};
+    old_normals.clear();
+    auto add_face = [&](Halfedge hv, int center) {
+        const int a = ring_index(mesh.to_vertex(hv));
+        const int b = ring_index(mesh.to_vertex(mesh.next(hv)));
+        const StarTriangle t{center, a, b};
         old_tris.push_back(t);
+        old_normals.push_back((s.pts[a] - s.pts[center]).cross(s.pts[b] - s.pts[center]));
+        const Face f = mesh.face(hv);
         s.old_faces.push_back(f);
         if (f == fh || f == fo)
         {
@@ -200,14 +167,54 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         new_tris.push_back({sub(t.a), sub(t.b), sub(t.c)});
     };
     mesh.for_each_outgoing(v0, [&](Halfedge hv) {
-        if (mesh.face(hv).is_valid())
-            add_face(mesh.face(hv));
+        if (!mesh.is_boundary(hv))
+            add_face(hv, 0);
     });
     mesh.for_each_outgoing(v1, [&](Halfedge hv) {
         const Face f = mesh.face(hv);
         if (f.is_valid() && f != fh && f != fo)
-            add_face(f);
+            add_face(hv, 1);
     });
+
+    // Placement. Equation (4): v = v_m − (1/N) Σ (n_i·v_m + d_i) n_i over
+    // the EdgeStar planes; the midpoint when no plane is usable or the
+    // result strays more than an edge length. Boundary rules as above.
+    const Eigen::Vector3d p0 = s.pts[0], p1 = s.pts[1];
+    const Eigen::Vector3d vm = 0.5 * (p0 + p1);
+    Eigen::Vector3d p = vm;
+    if (!boundary_edge && (ba || bb))
+    {
+        p = p1; // the boundary vertex stays where it is
+    }
+    else if (rules.placement == CollapsePlacement::plane_projection)
+    {
+        Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+        int n_planes = 0;
+        for (std::size_t i = 0; i < old_tris.size(); ++i)
+        {
+            const double len = old_normals[i].norm();
+            if (!(len > 0.0))
+                continue;
+            const Eigen::Vector3d nrm = old_normals[i] / len;
+            offset += nrm.dot(vm - s.pts[old_tris[i].a]) * nrm;
+            ++n_planes;
+        }
+        if (n_planes > 0)
+        {
+            const Eigen::Vector3d q = vm - offset / n_planes;
+            if (q.allFinite() && (q - vm).norm() <= (p1 - p0).norm())
+                p = q;
+        }
+        if (boundary_edge)
+        {
+            double t = 0;
+            p = closest_point_on_segment(p, p0, p1, t); // stay on the boundary curve
+        }
+    }
+    out.position = p.cast<float>();
+    const Eigen::Vector3d pv = out.position.cast<double>(); // the position actually stored
+    s.pts[2] = pv;
+    out.refusal = CollapseRefusal::long_edge;
 
     // New spokes must not be too long (they would have to be split again).
     for (std::size_t i = 0; i < s.ring.size(); ++i)
@@ -217,11 +224,12 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     // Projection direction: area-weighted mean normal of the old star.
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     double max_sq_len = 0;
-    for (const auto& t : old_tris)
+    for (std::size_t i = 0; i < old_tris.size(); ++i)
     {
-        const Eigen::Vector3d &a = s.pts[t.a], &b = s.pts[t.b], &c = s.pts[t.c];
-        n += (b - a).cross(c - a);
-        max_sq_len = std::max({max_sq_len, (b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+        const StarTriangle& t = old_tris[i];
+        n += old_normals[i];
+        max_sq_len = std::max({max_sq_len, (s.pts[t.b] - s.pts[t.a]).squaredNorm(),
+                               (s.pts[t.c] - s.pts[t.b]).squaredNorm(), (s.pts[t.a] - s.pts[t.c]).squaredNorm()});
     }
     const double nlen = n.norm();
     out.refusal = CollapseRefusal::fold;
@@ -234,8 +242,7 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     const double cos_limit = std::cos(rules.max_normal_change_deg * M_PI / 180.0);
     for (std::size_t i = 0; i < old_tris.size(); ++i)
     {
-        const StarTriangle& to = old_tris[i];
-        const Eigen::Vector3d no = (s.pts[to.b] - s.pts[to.a]).cross(s.pts[to.c] - s.pts[to.a]);
+        const Eigen::Vector3d& no = old_normals[i];
         if (!(no.dot(n) > 0.0))
             return out; // the old star folds over the projection plane
         const StarTriangle& tn = new_tris[i];

@@ -103,8 +103,4 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
                                     ShapeChangeScratch& scratch,
                                     const std::vector<Eigen::Vector3f>& reference_normals = {});
 
-/// Equation (4) of the paper for edge h's EdgeStar, or the midpoint (see
-/// `CollapsePlacement`). Exposed for tests.
-Eigen::Vector3d collapse_position(const SurfaceMesh& mesh, Halfedge h, CollapsePlacement placement);
-
 } // namespace meshres

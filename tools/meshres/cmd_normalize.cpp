@@ -31,7 +31,7 @@ int run_normalize(const NormalizeArgs& a)
     check_mesh_output_path(a.output);
     const LengthArg l0_arg = LengthArg::parse(a.resolution, "--resolution", false);
     const LengthArg c_arg = LengthArg::parse(a.max_shape_change, "--max-shape-change", true);
-    const IndexedMesh input = load_mesh(a.input, a.quiet);
+    IndexedMesh input = load_mesh(a.input, a.quiet);
     const EdgeLengthStats before = edge_length_stats(input);
     const double diagonal = bbox_diagonal(input);
 
@@ -49,6 +49,8 @@ int run_normalize(const NormalizeArgs& a)
     opt.progress = [&](std::size_t done, std::size_t queued) { progress("normalize", done, queued); };
 
     SurfaceMesh mesh = build_surface_mesh(input);
+    const std::size_t faces_before = input.n_faces();
+    input = IndexedMesh{}; // not needed any more: keep the peak memory down
     const NormalizeReport r = normalize(mesh, opt);
     progress.finish();
     const IndexedMesh out = mesh.to_indexed();
@@ -74,7 +76,7 @@ int run_normalize(const NormalizeArgs& a)
     j["collapses"] = r.collapses;
     j["seconds"] = r.seconds;
     j["max_accumulated_shape_change"] = r.max_accumulated_shape_change;
-    j["faces_before"] = input.n_faces();
+    j["faces_before"] = faces_before;
     j["faces_after"] = out.n_faces();
     j["resolution_before"] = before.median;
     j["resolution_after"] = after.median;
@@ -89,7 +91,7 @@ int run_normalize(const NormalizeArgs& a)
     {
         std::printf("%s -> %s\n", a.input.c_str(), a.output.c_str());
         std::printf("  splits %zu, collapses %zu, %.3f s\n", r.splits, r.collapses, r.seconds);
-        std::printf("  faces       %zu -> %zu\n", input.n_faces(), out.n_faces());
+        std::printf("  faces       %zu -> %zu\n", faces_before, out.n_faces());
         std::printf("  resolution  %.6g -> %.6g (target %.6g)\n", before.median, after.median, opt.resolution);
         std::printf("  spread      %.6g -> %.6g (iqr/median %.3f -> %.3f)\n", before.spread, after.spread,
                     before.relative_spread(), after.relative_spread());
