@@ -305,6 +305,51 @@ Halfedge SurfaceMesh::split(Edge e, const Eigen::Vector3f& p)
     return t;
 }
 
+bool SurfaceMesh::is_flip_ok(Edge e) const
+{
+    const Halfedge h = halfedge(e, 0), o = halfedge(e, 1);
+    if (is_boundary(h) || is_boundary(o))
+        return false;
+    const Vertex a = from_vertex(h), b = to_vertex(h);
+    const Vertex c = to_vertex(next(h)), d = to_vertex(next(o));
+    if (c == d || find_halfedge(c, d).is_valid())
+        return false;
+    for (const Vertex v : {a, b})
+        if (valence(v) <= (is_boundary(v) ? 2u : 3u))
+            return false;
+    return true;
+}
+
+void SurfaceMesh::flip(Edge e)
+{
+    const Halfedge h = halfedge(e, 0), o = halfedge(e, 1);
+    const Halfedge h1 = next(h), h2 = next(h1); // b->c, c->a
+    const Halfedge o1 = next(o), o2 = next(o1); // a->d, d->b
+    const Vertex a = from_vertex(h), b = to_vertex(h);
+    const Vertex c = to_vertex(h1), d = to_vertex(o1);
+    const Face fh = face(h), fo = face(o);
+
+    hto_[h.idx] = c.idx; // h: d->c
+    hto_[o.idx] = d.idx; // o: c->d
+    // fh = (a, d, c): a->d, d->c, c->a
+    set_next(o1, h);
+    set_next(h, h2);
+    set_next(h2, o1);
+    hface_[o1.idx] = fh.idx;
+    fhe_[fh.idx] = h.idx;
+    // fo = (d, b, c): d->b, b->c, c->d
+    set_next(o2, h1);
+    set_next(h1, o);
+    set_next(o, o2);
+    hface_[h1.idx] = fo.idx;
+    fhe_[fo.idx] = o.idx;
+
+    if (halfedge(a) == h)
+        vhe_[a.idx] = o1.idx;
+    if (halfedge(b) == o)
+        vhe_[b.idx] = h1.idx;
+}
+
 IndexedMesh SurfaceMesh::to_indexed() const
 {
     IndexedMesh out;

@@ -137,6 +137,16 @@ public:
     /// pointing at to_vertex of halfedge(e,0) before the split.
     Halfedge split(Edge e, const Eigen::Vector3f& p);
 
+    /// Whether flipping interior edge e keeps the mesh manifold: the new
+    /// diagonal does not exist yet and neither endpoint drops below valence
+    /// 3 (2 on the boundary).
+    bool is_flip_ok(Edge e) const;
+
+    /// Flips e = (a, b) with faces (a, b, c) and (b, a, d) into (c, d):
+    /// the faces become (a, d, c) and (d, b, c); halfedge(e, 0) becomes d->c.
+    /// \pre is_flip_ok(e).
+    void flip(Edge e);
+
     /// Live mesh as a compact indexed mesh; vertex and face order follow
     /// handle order, isolated vertices are dropped.
     IndexedMesh to_indexed() const;

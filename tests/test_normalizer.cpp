@@ -60,13 +60,25 @@ NormalizeOptions options_for(const IndexedMesh& in, double l0_factor, double cma
 
 struct Recorder : MeshOpObserver
 {
-    std::size_t splits = 0, collapses = 0;
+    std::size_t splits = 0, collapses = 0, flips = 0, moves = 0;
     double max_acc = 0;
     bool positions_ok = true;
     void on_split(const SplitEvent& e) override
     {
         ++splits;
         positions_ok &= e.new_vertex.is_valid() && e.position.allFinite();
+    }
+    void on_move(const MoveEvent& e) override
+    {
+        ++moves;
+        max_acc = std::max(max_acc, e.accumulated_shape_change);
+        positions_ok &= e.new_position.allFinite();
+    }
+    void on_flip(const FlipEvent& e) override
+    {
+        ++flips;
+        max_acc = std::max(max_acc, e.accumulated_shape_change);
+        positions_ok &= e.a != e.c && e.b != e.d;
     }
     void on_collapse(const CollapseEvent& e) override
     {
@@ -230,6 +242,8 @@ TEST_SUITE("normalizer")
         const Run r = run(s, o);
         CHECK(rec.splits == r.report.splits);
         CHECK(rec.collapses == r.report.collapses);
+        CHECK(rec.flips == r.report.flips);
+        CHECK(rec.moves == r.report.moves);
         CHECK(rec.collapses > 0);
         CHECK(rec.positions_ok);
         CHECK(rec.max_acc == doctest::Approx(r.report.max_accumulated_shape_change));

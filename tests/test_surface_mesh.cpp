@@ -84,7 +84,13 @@ void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
         const auto e = Edge(std::uint32_t(splitmix(seed) % m.edges_size()));
         if (m.is_deleted(e))
             continue;
-        if (splitmix(seed) % 2)
+        const auto kind = splitmix(seed) % 3;
+        if (kind == 2)
+        {
+            if (m.is_flip_ok(e))
+                m.flip(e);
+        }
+        else if (kind == 1)
         {
             const Halfedge h = SurfaceMesh::halfedge(e, unsigned(splitmix(seed) % 2));
             if (m.is_collapse_ok(h))
@@ -207,7 +213,7 @@ TEST_SUITE("mesh")
         CHECK(topo(m).euler == 1);
     }
 
-    TEST_CASE("random split/collapse sequences keep every invariant")
+    TEST_CASE("random split/collapse/flip sequences keep every invariant")
     {
         for (std::uint64_t seed = 1; seed <= 6; ++seed)
         {

@@ -78,42 +78,19 @@ public:
                 update_edge(e);
             }
 
-        std::size_t ops = 0;
-        while (!heap_.empty())
+        for (unsigned round = 1;; ++round)
         {
-            if (ops >= cap_)
-            {
-                report_.operation_cap_reached = true;
+            drain_queue();
+            report_.rounds = round;
+            if (round >= opt_.rounds || report_.operation_cap_reached)
                 break;
-            }
-            const EdgeKey key = heap_.pop();
-            const Edge e(key.edge);
-            const double l = m_.edge_length(e);
-            if (l >= lmin_ && l <= lmax_)
-                continue;
-            if (l > lmax_)
-            {
-                split(e);
-                ++ops;
-            }
-            else if (dirty_[e.idx])
-            {
-                measure(e, l);
-                continue;
-            }
-            else if (!m_.is_collapse_ok(SurfaceMesh::halfedge(e, cand_[e.idx].direction)))
-            {
-                // A wing's valence can drop without the edge's star changing.
-                measure(e, l);
-                continue;
-            }
-            else
-            {
-                collapse(e);
-                ++ops;
-            }
-            if (opt_.progress && (ops & 0xffff) == 0)
-                opt_.progress(ops, heap_.size());
+            const std::size_t changed = flip_pass() + (opt_.relax ? relax_pass() : 0);
+            if (changed == 0)
+                break;
+            // Flips changed stars and lengths everywhere they happened.
+            for (std::uint32_t e = 0; e < m_.edges_size(); ++e)
+                if (!m_.is_deleted(Edge(e)))
+                    update_edge(e);
         }
         report_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return report_;
@@ -212,7 +189,171 @@ private:
         });
     }
 
-    void measure(Edge e, double l)
+    // The priority-queue loop of Figure 4, until the queue is empty.
+    void drain_queue()
+    {
+        while (!heap_.empty())
+        {
+            if (ops_ >= cap_)
+            {
+                report_.operation_cap_reached = true;
+                break;
+            }
+            const EdgeKey key = heap_.pop();
+            const Edge e(key.edge);
+            const double l = m_.edge_length(e);
+            if (l >= lmin_ && l <= lmax_)
+                continue;
+            if (l > lmax_)
+            {
+                split(e);
+                ++ops_;
+            }
+            else if (dirty_[e.idx] || !m_.is_collapse_ok(SurfaceMesh::halfedge(e, cand_[e.idx].direction)))
+            {
+                // Stale (or a wing's valence dropped without the star
+                // changing): measure now. If the measured key is still
+                // within the slack of the best queued key, apply at once.
+                EdgeKey exact;
+                if (!measure(e, l, exact))
+                    continue;
+                if (!heap_.empty() && !within_slack(exact, heap_.top()))
+                {
+                    heap_.push_or_update(exact);
+                    continue;
+                }
+                collapse(e);
+                ++ops_;
+            }
+            else
+            {
+                collapse(e);
+                ++ops_;
+            }
+            if (opt_.progress && (ops_ & 0xffff) == 0)
+                opt_.progress(ops_, heap_.size());
+        }
+    }
+
+    // Flips towards shorter diagonals that do not worsen valences (interior
+    // target 6, boundary 4), under the shape-change bound; a few sweeps over
+    // all edges. Returns flips done.
+    std::size_t flip_pass()
+    {
+        std::size_t total = 0;
+        for (int sweep = 0; sweep < 4; ++sweep)
+        {
+            std::size_t flips = 0;
+            for (std::uint32_t ei = 0; ei < m_.edges_size(); ++ei)
+            {
+                const Edge e(ei);
+                if (m_.is_deleted(e) || m_.is_boundary(e) || ops_ >= cap_)
+                    continue;
+                const Halfedge h = SurfaceMesh::halfedge(e, 0), o = SurfaceMesh::halfedge(e, 1);
+                const Vertex a = m_.from_vertex(h), b = m_.to_vertex(h);
+                const Vertex c = m_.to_vertex(m_.next(h)), d = m_.to_vertex(m_.next(o));
+                auto dev = [&](Vertex v, int change) {
+                    const int target = m_.is_boundary(v) ? 4 : 6;
+                    const int x = int(m_.valence(v)) + change - target;
+                    return x * x;
+                };
+                const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
+                const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
+                // Flip to the shorter diagonal when valences do not get worse:
+                // measured better than pure valence optimisation, which
+                // lengthens edges (cylinder iqr/median 0.273 against 0.413).
+                const double l_old = (m_.point(a) - m_.point(b)).squaredNorm();
+                const double l_new = (m_.point(c) - m_.point(d)).squaredNorm();
+                if (!(l_new < l_old && after <= before))
+                    continue;
+                const FlipCandidate fc = evaluate_flip(m_, e, rules_, reference_normal_);
+                if (!fc.ok)
+                    continue;
+                const Face fh = m_.face(h), fo = m_.face(o);
+                const float bound = round_up(std::max(double(face_bound_[fh.idx]), double(face_bound_[fo.idx])) +
+                                             fc.shape_change);
+                if (!(double(bound) <= opt_.max_shape_change))
+                    continue;
+                const Eigen::Vector3f ref = (reference_normal_[fh.idx] + reference_normal_[fo.idx]).normalized();
+                m_.flip(e);
+                face_bound_[fh.idx] = face_bound_[fo.idx] = bound;
+                // Each new face overlaps both old ones: the mean stays within
+                // 90° of both references whenever they are within 180°.
+                reference_normal_[fh.idx] = reference_normal_[fo.idx] = ref.allFinite() ? ref : reference_normal_[fh.idx];
+                report_.max_accumulated_shape_change = std::max(report_.max_accumulated_shape_change, double(bound));
+                ++flips;
+                ++ops_;
+                if (opt_.observer)
+                    opt_.observer->on_flip({e, a, b, c, d, fc.shape_change, bound});
+            }
+            total += flips;
+            report_.flips += flips;
+            if (flips == 0)
+                break;
+        }
+        return total;
+    }
+
+    // Tangential relaxation: each interior vertex moves towards the centroid
+    // of its ring within its tangent plane, as isotropic remeshing does
+    // (Botsch & Kobbelt 2004), when the move stays under the bound.
+    std::size_t relax_pass()
+    {
+        std::size_t moves = 0;
+        for (std::uint32_t vi = 0; vi < m_.vertices_size(); ++vi)
+        {
+            const Vertex v(vi);
+            if (m_.is_deleted(v) || m_.is_isolated(v) || m_.is_boundary(v) || ops_ >= cap_)
+                continue;
+            const Eigen::Vector3d p = m_.point(v);
+            Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+            int n = 0;
+            double bound_before = 0;
+            m_.for_each_outgoing(v, [&](Halfedge h) {
+                const Eigen::Vector3d a = m_.point(m_.to_vertex(h)), b = m_.point(m_.to_vertex(m_.next(h)));
+                centroid += a;
+                normal += (a - p).cross(b - p);
+                bound_before = std::max(bound_before, double(face_bound_[m_.face(h).idx]));
+                ++n;
+            });
+            if (n == 0 || !(normal.norm() > 0.0))
+                continue;
+            normal.normalize();
+            centroid /= n;
+            const Eigen::Vector3d d = centroid - p;
+            const Eigen::Vector3d target = p + d - d.dot(normal) * normal;
+            const Eigen::Vector3f tf = target.cast<float>();
+            if (tf == m_.position(v))
+                continue;
+            const MoveCandidate mc = evaluate_move(m_, v, tf, rules_, scratch_, reference_normal_);
+            if (!mc.ok)
+                continue;
+            const float bound = round_up(bound_before + mc.shape_change);
+            if (!(double(bound) <= opt_.max_shape_change))
+                continue;
+            const Eigen::Vector3f old = m_.position(v);
+            m_.set_position(v, tf);
+            m_.for_each_outgoing(v, [&](Halfedge h) { face_bound_[m_.face(h).idx] = bound; });
+            report_.max_accumulated_shape_change = std::max(report_.max_accumulated_shape_change, double(bound));
+            ++moves;
+            ++ops_;
+            if (opt_.observer)
+                opt_.observer->on_move({v, old, tf, mc.shape_change, bound});
+        }
+        report_.moves += moves;
+        return moves;
+    }
+
+    bool within_slack(const EdgeKey& k, const EdgeKey& top) const
+    {
+        if (k < top)
+            return true;
+        return double(k.primary) <= opt_.order_slack * double(top.primary) &&
+               double(k.secondary) <= opt_.order_slack * double(top.secondary);
+    }
+
+    // Measures the collapse of e; false when refused. Fills its exact key.
+    bool measure(Edge e, double l, EdgeKey& key)
     {
         ++report_.evaluations;
         const CollapseCandidate c = evaluate_collapse(m_, e, rules_, scratch_, reference_normal_);
@@ -222,7 +363,7 @@ private:
             cand_[e.idx].total = float(opt_.max_shape_change);
             ++report_.refused_collapses;
             ++report_.refused_by_reason[static_cast<int>(c.refusal)];
-            return;
+            return false;
         }
         double star_bound = 0;
         const Vertex v0 = m_.from_vertex(c.halfedge), v1 = m_.to_vertex(c.halfedge);
@@ -237,11 +378,12 @@ private:
             cand_[e.idx].total = float(opt_.max_shape_change);
             ++report_.refused_collapses;
             ++report_.refused_by_reason[0];
-            return;
+            return false;
         }
         cand_[e.idx] = {c.position, total, float(c.shape_change), std::uint8_t(c.halfedge.idx & 1u)};
         const double w = weight(l);
-        heap_.push_or_update({float(w * total), float(w), e.idx});
+        key = {float(w * total), float(w), e.idx};
+        return true;
     }
 
     void split(Edge e)
@@ -325,6 +467,7 @@ private:
     CollapseRules rules_;
     double lmin_ = 0, lmax_ = 0;
     std::size_t cap_ = 0;
+    std::size_t ops_ = 0;
     std::vector<float> face_bound_; // accumulated shape change b(f), rounded up
     std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from
     std::vector<std::uint8_t> dirty_;

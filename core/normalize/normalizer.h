@@ -26,6 +26,17 @@ struct NormalizeOptions
     /// the paper: without it a collapse can create an edge that is split
     /// again, and flat regions, whose collapses cost nothing, can cycle).
     bool collapse_keeps_edges_below_max = true;
+    /// Rounds of (drain the split/collapse queue, then flip edges and relax
+    /// vertices). 1 = the paper's algorithm alone; more rounds even out
+    /// the mesh further, every flip under the same C_MAX bound.
+    unsigned rounds = 3;
+    /// Tangential relaxation between rounds (an addition to the paper, as in
+    /// isotropic remeshing), every move under the same C_MAX bound.
+    bool relax = true;
+    /// A re-measured collapse is applied at once when its key is within this
+    /// factor of the best queued key (1 = strictly best-first). Larger values
+    /// trade a little ordering fidelity for fewer re-measurements.
+    double order_slack = 1.0;
     /// Hard cap on applied operations; 0 = 8 × (initial edges) + 1024. Reached
     /// only by pathological input; the report says so.
     std::size_t max_operations = 0;
@@ -39,6 +50,9 @@ struct NormalizeReport
 {
     std::size_t splits = 0;
     std::size_t collapses = 0;
+    std::size_t flips = 0;
+    std::size_t moves = 0;               ///< tangential relaxation moves
+    unsigned rounds = 0;                 ///< queue drains run (see NormalizeOptions::rounds)
     std::size_t evaluations = 0;         ///< collapse measures computed
     std::size_t refused_collapses = 0;   ///< evaluations that found the collapse invalid or over C_MAX
     /// Refusals by reason, indexed by CollapseRefusal (0 = over C_MAX).

@@ -37,6 +37,27 @@ struct CollapseEvent
     double accumulated_shape_change; ///< bound on the distance to the input after it (length units)
 };
 
+/// Edge (a, b), with faces (a, b, c) and (b, a, d), was flipped into (c, d).
+/// Flips are an addition to the paper: they even out valences between
+/// rounds of splits and collapses, under the same shape-change bound.
+struct FlipEvent
+{
+    Edge edge;        ///< the flipped edge; halfedge(edge, 0) is now d->c
+    Vertex a, b;      ///< endpoints before (halfedge(edge, 0) was a->b)
+    Vertex c, d;      ///< endpoints after
+    double shape_change;             ///< bound on the local two-sided distance
+    double accumulated_shape_change; ///< bound on the distance to the input after it
+};
+
+/// Vertex `vertex` moved (tangential relaxation, an addition to the paper).
+struct MoveEvent
+{
+    Vertex vertex;
+    Eigen::Vector3f old_position, new_position;
+    double shape_change;             ///< bound on the local two-sided distance
+    double accumulated_shape_change; ///< bound on the distance to the input after it
+};
+
 /// Receives every operation the normalizer applies, in order.
 class MeshOpObserver
 {
@@ -44,6 +65,8 @@ public:
     virtual ~MeshOpObserver() = default;
     virtual void on_split(const SplitEvent& event) = 0;
     virtual void on_collapse(const CollapseEvent& event) = 0;
+    virtual void on_flip(const FlipEvent& event) = 0;
+    virtual void on_move(const MoveEvent& event) = 0;
 };
 
 } // namespace meshres

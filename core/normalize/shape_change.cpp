@@ -57,6 +57,165 @@ double segment_to_star_bound(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
     return std::max(segment_to_star_bound(p, m, tris, pts, depth + 1), segment_to_star_bound(m, q, tris, pts, depth + 1));
 }
 
+// Starts a star in the scratch buffers: points 0 and 1 are the moving old
+// vertices, 2 the new position, 3.. the ring, numbered on first sight.
+void begin_star(ShapeChangeScratch& s, const SurfaceMesh& mesh, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1)
+{
+    // The stamp array gives O(1) local indices: splits can raise wing
+    // valences into the hundreds.
+    if (s.stamp.size() < mesh.vertices_size())
+        s.stamp.resize(mesh.vertices_size() + mesh.vertices_size() / 4, {0, 0});
+    if (++s.generation == 0)
+    {
+        std::fill(s.stamp.begin(), s.stamp.end(), std::pair<std::uint32_t, std::uint32_t>{0, 0});
+        s.generation = 1;
+    }
+    s.ring.clear();
+    s.old_faces.clear();
+    s.pts.clear();
+    s.pts.push_back(p0);
+    s.pts.push_back(p1);
+    s.pts.push_back(Eigen::Vector3d::Zero());
+}
+
+// Local index of ring vertex w (>= 3), adding it on first sight.
+int star_index(ShapeChangeScratch& s, const SurfaceMesh& mesh, Vertex w)
+{
+    auto& st = s.stamp[w.idx];
+    if (st.first == s.generation)
+        return int(st.second);
+    s.ring.push_back(w);
+    s.pts.push_back(mesh.point(w));
+    st = {s.generation, std::uint32_t(s.ring.size() + 2)};
+    return int(s.ring.size()) + 2;
+}
+
+// The vertical-overlay bound shared by collapses and vertex moves (see
+// shape_change.h). Points: 0 (and 1 when n_old_movers == 2) move away, 2 is
+// the new position, 3.. are the fixed ring. Returns +inf, with the reason,
+// when a star is not a graph over the mean plane or the new star breaks a
+// rule.
+double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>& old_tris,
+                          const std::vector<StarTriangle>& new_tris, const std::vector<Eigen::Vector3d>& old_normals,
+                          const std::vector<std::pair<int, int>>& old_moving_edges, int n_old_movers,
+                          const CollapseRules& rules, const std::vector<Eigen::Vector3f>& reference_normals,
+                          CollapseRefusal& why)
+{
+    // Projection direction: area-weighted mean normal of the old star.
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    double max_sq_len = 0;
+    for (std::size_t i = 0; i < old_tris.size(); ++i)
+    {
+        const StarTriangle& t = old_tris[i];
+        n += old_normals[i];
+        max_sq_len = std::max({max_sq_len, (s.pts[t.b] - s.pts[t.a]).squaredNorm(),
+                               (s.pts[t.c] - s.pts[t.b]).squaredNorm(), (s.pts[t.a] - s.pts[t.c]).squaredNorm()});
+    }
+    const double nlen = n.norm();
+    why = CollapseRefusal::fold;
+    if (!(nlen > 0.0))
+        return kInf;
+    n /= nlen;
+
+    // Geometric validity of the new star: no degenerate face, no face whose
+    // normal turns more than the limit, and both stars graphs over the plane.
+    const double cos_limit = std::cos(rules.max_normal_change_deg * M_PI / 180.0);
+    for (std::size_t i = 0; i < old_tris.size(); ++i)
+    {
+        const Eigen::Vector3d& no = old_normals[i];
+        if (!(no.dot(n) > 0.0))
+            return kInf; // the old star folds over the projection plane
+        const StarTriangle& tn = new_tris[i];
+        if (tn.a < 0)
+            continue;
+        const Eigen::Vector3d nn = (s.pts[tn.b] - s.pts[tn.a]).cross(s.pts[tn.c] - s.pts[tn.a]);
+        const double an = nn.norm();
+        if (!(an > rules.min_relative_area * max_sq_len))
+            return why = CollapseRefusal::degenerate, kInf;
+        if (!(nn.dot(n) > 0.0))
+            return why = CollapseRefusal::fold, kInf;
+        if (nn.dot(no) < cos_limit * an * no.norm())
+            return why = CollapseRefusal::normal_change, kInf;
+        if (!reference_normals.empty() && !(nn.dot(reference_normals[s.old_faces[i].idx].cast<double>()) > 0.0))
+            return why = CollapseRefusal::normal_change, kInf;
+    }
+
+    // 2-D coordinates in the plane and heights along n, relative to point 1.
+    Eigen::Vector3d e1 = n.unitOrthogonal();
+    Eigen::Vector3d e2 = n.cross(e1);
+    const Eigen::Vector3d origin = s.pts[1];
+    s.uv.resize(s.pts.size());
+    s.z.resize(s.pts.size());
+    for (std::size_t i = 0; i < s.pts.size(); ++i)
+    {
+        const Eigen::Vector3d d = s.pts[i] - origin;
+        s.uv[i] = {d.dot(e1), d.dot(e2)};
+        s.z[i] = d.dot(n);
+    }
+
+    // Height of a triangle set at a 2-D point, or NaN if outside all of them.
+    auto height_at = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector2d& q) {
+        for (const auto& t : tris)
+        {
+            if (t.a < 0)
+                continue;
+            const Eigen::Vector2d &a = s.uv[t.a], &b = s.uv[t.b], &c = s.uv[t.c];
+            const double area = cross2(b - a, c - a);
+            const double eps = -1e-12 * std::abs(area);
+            const double wa = cross2(b - q, c - q), wb = cross2(c - q, a - q), wc = cross2(a - q, b - q);
+            if (wa >= eps && wb >= eps && wc >= eps)
+                return (wa * s.z[t.a] + wb * s.z[t.b] + wc * s.z[t.c]) / area;
+        }
+        return std::nan("");
+    };
+    auto exact_distance = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector3d& q) {
+        double best = kInf;
+        for (const auto& t : tris)
+            if (t.a >= 0)
+                best = std::min(best, point_triangle_distance_squared(q, s.pts[t.a], s.pts[t.b], s.pts[t.c]));
+        return std::sqrt(best);
+    };
+    auto gap_at_vertex = [&](int i, const std::vector<StarTriangle>& other) {
+        const double zh = height_at(other, s.uv[i]);
+        if (std::isnan(zh)) // outside the other star's domain: a boundary sliver
+            return exact_distance(other, s.pts[i]);
+        return std::abs(s.z[i] - zh);
+    };
+
+    double delta = std::max(gap_at_vertex(0, new_tris), gap_at_vertex(2, old_tris));
+    if (n_old_movers > 1)
+        delta = std::max(delta, gap_at_vertex(1, new_tris));
+
+    // Crossings of the moving old edges with the new spokes (from point 2).
+    const int nring = int(s.ring.size());
+    auto crossing_gap = [&](int a, int b) {
+        const Eigen::Vector2d& pa = s.uv[a];
+        const Eigen::Vector2d d1 = s.uv[b] - pa;
+        const Eigen::Vector2d& pvv = s.uv[2];
+        for (int r = 3; r < nring + 3; ++r)
+        {
+            if (r == b)
+                continue;
+            const Eigen::Vector2d d2 = s.uv[r] - pvv;
+            const double den = cross2(d1, d2);
+            if (std::abs(den) < 1e-300)
+                continue;
+            const Eigen::Vector2d w = pvv - pa;
+            const double sa = cross2(w, d2) / den;
+            const double tb = cross2(w, d1) / den;
+            if (sa <= 0.0 || sa >= 1.0 || tb <= 0.0 || tb >= 1.0)
+                continue;
+            const double zo = s.z[a] + sa * (s.z[b] - s.z[a]);
+            const double zn = s.z[2] + tb * (s.z[r] - s.z[2]);
+            delta = std::max(delta, std::abs(zo - zn));
+        }
+    };
+    for (const auto& [a, b] : old_moving_edges)
+        crossing_gap(a, b);
+    why = CollapseRefusal::none;
+    return delta;
+}
+
 } // namespace
 
 CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
@@ -95,34 +254,15 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
             return out;
     }
 
-    // Local index of each star vertex through a stamp array (splits can
-    // raise wing valences into the hundreds). Points: 0 = v0, 1 = v1,
-    // 2 = v (new), 3.. = ring vertices.
-    if (s.stamp.size() < mesh.vertices_size())
-        s.stamp.resize(mesh.vertices_size() + mesh.vertices_size() / 4, {0, 0});
-    if (++s.generation == 0)
-    {
-        std::fill(s.stamp.begin(), s.stamp.end(), std::pair<std::uint32_t, std::uint32_t>{0, 0});
-        s.generation = 1;
-    }
-    s.ring.clear();
-    s.old_faces.clear();
-    s.pts.clear();
-    s.pts.push_back(mesh.point(v0));
-    s.pts.push_back(mesh.point(v1));
-    s.pts.push_back(Eigen::Vector3d::Zero()); // set once the position is known
+    // Points: 0 = v0, 1 = v1, 2 = v (new, set once the position is known),
+    // 3.. = ring vertices.
+    begin_star(s, mesh, mesh.point(v0), mesh.point(v1));
     auto ring_index = [&](Vertex w) -> int {
         if (w == v0)
             return 0;
         if (w == v1)
             return 1;
-        auto& st = s.stamp[w.idx];
-        if (st.first == s.generation)
-            return int(st.second);
-        s.ring.push_back(w);
-        s.pts.push_back(mesh.point(w));
-        st = {s.generation, std::uint32_t(s.ring.size() + 2)};
-        return int(s.ring.size()) + 2;
+        return star_index(s, mesh, w);
     };
     // Link condition: the neighbours of v0 are numbered first; a neighbour
     // of v1 that already has a number, other than the wings, is common.
@@ -221,122 +361,22 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         if ((s.pts[i + 3] - pv).norm() > rules.max_new_edge_length)
             return out;
 
-    // Projection direction: area-weighted mean normal of the old star.
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    double max_sq_len = 0;
-    for (std::size_t i = 0; i < old_tris.size(); ++i)
-    {
-        const StarTriangle& t = old_tris[i];
-        n += old_normals[i];
-        max_sq_len = std::max({max_sq_len, (s.pts[t.b] - s.pts[t.a]).squaredNorm(),
-                               (s.pts[t.c] - s.pts[t.b]).squaredNorm(), (s.pts[t.a] - s.pts[t.c]).squaredNorm()});
-    }
-    const double nlen = n.norm();
-    out.refusal = CollapseRefusal::fold;
-    if (!(nlen > 0.0))
-        return out;
-    n /= nlen;
-
-    // Geometric validity of the new star: no degenerate face, no face whose
-    // normal turns more than the limit, and both stars graphs over the plane.
-    const double cos_limit = std::cos(rules.max_normal_change_deg * M_PI / 180.0);
-    for (std::size_t i = 0; i < old_tris.size(); ++i)
-    {
-        const Eigen::Vector3d& no = old_normals[i];
-        if (!(no.dot(n) > 0.0))
-            return out; // the old star folds over the projection plane
-        const StarTriangle& tn = new_tris[i];
-        if (tn.a < 0)
-            continue;
-        const Eigen::Vector3d nn = (s.pts[tn.b] - s.pts[tn.a]).cross(s.pts[tn.c] - s.pts[tn.a]);
-        const double an = nn.norm();
-        if (!(an > rules.min_relative_area * max_sq_len))
-            return out.refusal = CollapseRefusal::degenerate, out;
-        if (!(nn.dot(n) > 0.0))
-            return out.refusal = CollapseRefusal::fold, out;
-        if (nn.dot(no) < cos_limit * an * no.norm())
-            return out.refusal = CollapseRefusal::normal_change, out;
-        if (!reference_normals.empty() && !(nn.dot(reference_normals[s.old_faces[i].idx].cast<double>()) > 0.0))
-            return out.refusal = CollapseRefusal::normal_change, out;
-    }
-
-    // 2-D coordinates in the plane and heights along n, relative to v1.
-    Eigen::Vector3d e1 = n.unitOrthogonal();
-    Eigen::Vector3d e2 = n.cross(e1);
-    const Eigen::Vector3d origin = s.pts[1];
-    s.uv.resize(s.pts.size());
-    s.z.resize(s.pts.size());
-    for (std::size_t i = 0; i < s.pts.size(); ++i)
-    {
-        const Eigen::Vector3d d = s.pts[i] - origin;
-        s.uv[i] = {d.dot(e1), d.dot(e2)};
-        s.z[i] = d.dot(n);
-    }
-
-    // Height of a triangle set at a 2-D point, or NaN if outside all of them.
-    auto height_at = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector2d& q) {
-        for (const auto& t : tris)
-        {
-            if (t.a < 0)
-                continue;
-            const Eigen::Vector2d &a = s.uv[t.a], &b = s.uv[t.b], &c = s.uv[t.c];
-            const double area = cross2(b - a, c - a);
-            const double eps = -1e-12 * std::abs(area);
-            const double wa = cross2(b - q, c - q), wb = cross2(c - q, a - q), wc = cross2(a - q, b - q);
-            if (wa >= eps && wb >= eps && wc >= eps)
-                return (wa * s.z[t.a] + wb * s.z[t.b] + wc * s.z[t.c]) / area;
-        }
-        return std::nan("");
-    };
-    auto exact_distance = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector3d& q) {
-        double best = kInf;
-        for (const auto& t : tris)
-            if (t.a >= 0)
-                best = std::min(best, point_triangle_distance_squared(q, s.pts[t.a], s.pts[t.b], s.pts[t.c]));
-        return std::sqrt(best);
-    };
-    auto gap_at_vertex = [&](int i, const std::vector<StarTriangle>& other) {
-        const double zh = height_at(other, s.uv[i]);
-        if (std::isnan(zh)) // outside the other star's domain: a boundary sliver
-            return exact_distance(other, s.pts[i]);
-        return std::abs(s.z[i] - zh);
-    };
-
-    double delta = std::max({gap_at_vertex(0, new_tris), gap_at_vertex(1, new_tris), gap_at_vertex(2, old_tris)});
-
-    // Crossings of the moving old edges (from v0 or v1) with the new spokes.
-    const int nring = int(s.ring.size());
-    auto crossing_gap = [&](int a, int b) {
-        const Eigen::Vector2d& pa = s.uv[a];
-        const Eigen::Vector2d d1 = s.uv[b] - pa;
-        const Eigen::Vector2d& pvv = s.uv[2];
-        for (int r = 3; r < nring + 3; ++r)
-        {
-            if (r == b)
-                continue;
-            const Eigen::Vector2d d2 = s.uv[r] - pvv;
-            const double den = cross2(d1, d2);
-            if (std::abs(den) < 1e-300)
-                continue;
-            const Eigen::Vector2d w = pvv - pa;
-            const double sa = cross2(w, d2) / den;
-            const double tb = cross2(w, d1) / den;
-            if (sa <= 0.0 || sa >= 1.0 || tb <= 0.0 || tb >= 1.0)
-                continue;
-            const double zo = s.z[a] + sa * (s.z[b] - s.z[a]);
-            const double zn = s.z[2] + tb * (s.z[r] - s.z[2]);
-            delta = std::max(delta, std::abs(zo - zn));
-        }
-    };
-    crossing_gap(0, 1);
+    // Moving old edges: v0–v1 and every spoke of v0 and v1.
+    thread_local std::vector<std::pair<int, int>> moving;
+    moving.clear();
+    moving.emplace_back(0, 1);
     mesh.for_each_outgoing(v0, [&](Halfedge hv) {
         if (mesh.to_vertex(hv) != v1)
-            crossing_gap(0, ring_index(mesh.to_vertex(hv)));
+            moving.emplace_back(0, ring_index(mesh.to_vertex(hv)));
     });
     mesh.for_each_outgoing(v1, [&](Halfedge hv) {
         if (mesh.to_vertex(hv) != v0)
-            crossing_gap(1, ring_index(mesh.to_vertex(hv)));
+            moving.emplace_back(1, ring_index(mesh.to_vertex(hv)));
     });
+    double delta = star_overlay_bound(s, old_tris, new_tris, old_normals, moving, 2, rules, reference_normals,
+                                      out.refusal);
+    if (!std::isfinite(delta))
+        return out;
 
     // Boundary collapse: the boundary chain pre-p-q-post becomes pre-v-post
     // and the projected domains differ by slivers between the two chains.
@@ -359,6 +399,97 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     out.shape_change = delta;
     out.ok = std::isfinite(delta);
     out.refusal = out.ok ? CollapseRefusal::none : CollapseRefusal::fold;
+    return out;
+}
+
+FlipCandidate evaluate_flip(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
+                            const std::vector<Eigen::Vector3f>& reference_normals)
+{
+    FlipCandidate out;
+    if (!mesh.is_flip_ok(e))
+        return out;
+    const Halfedge h = SurfaceMesh::halfedge(e, 0), o = SurfaceMesh::halfedge(e, 1);
+    const Eigen::Vector3d a = mesh.point(mesh.from_vertex(h)), b = mesh.point(mesh.to_vertex(h));
+    const Eigen::Vector3d c = mesh.point(mesh.to_vertex(mesh.next(h))), d = mesh.point(mesh.to_vertex(mesh.next(o)));
+    const Eigen::Vector3d t1 = (b - a).cross(c - a), t2 = (a - b).cross(d - b); // old (a,b,c), (b,a,d)
+    const Eigen::Vector3d n1 = (d - a).cross(c - a), n2 = (b - d).cross(c - d); // new (a,d,c), (d,b,c)
+    Eigen::Vector3d n = t1 + t2;
+    const double nlen = n.norm();
+    if (!(nlen > 0.0))
+        return out;
+    n /= nlen;
+    const double max_sq = std::max({(b - a).squaredNorm(), (c - a).squaredNorm(), (d - a).squaredNorm(),
+                                    (c - b).squaredNorm(), (d - b).squaredNorm(), (d - c).squaredNorm()});
+    const double cos_limit = std::cos(rules.max_normal_change_deg * M_PI / 180.0);
+    for (const Eigen::Vector3d* t : {&t1, &t2})
+        if (!(t->dot(n) > 0.0))
+            return out;
+    const Face fh = mesh.face(h), fo = mesh.face(o);
+    for (const Eigen::Vector3d* nn : {&n1, &n2})
+    {
+        const double an = nn->norm();
+        if (!(an > rules.min_relative_area * max_sq) || !(nn->dot(n) > 0.0))
+            return out;
+        for (const Eigen::Vector3d* t : {&t1, &t2})
+            if (nn->dot(*t) < cos_limit * an * t->norm())
+                return out;
+        if (!reference_normals.empty() && (!(nn->dot(reference_normals[fh.idx].cast<double>()) > 0.0) ||
+                                           !(nn->dot(reference_normals[fo.idx].cast<double>()) > 0.0)))
+            return out;
+    }
+    // Both pairs are graphs over the plane and the quad is convex there, so
+    // the diagonals cross; the vertical gap is linear on each of the four
+    // overlay cells and zero at the quad's corners.
+    const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    auto uv = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d((p - a).dot(e1), (p - a).dot(e2)); };
+    const Eigen::Vector2d pa = uv(a), pb = uv(b), pc = uv(c), pd = uv(d);
+    const Eigen::Vector2d d1 = pb - pa, d2 = pd - pc;
+    const double den = cross2(d1, d2);
+    if (!(std::abs(den) > 0.0))
+        return out;
+    const Eigen::Vector2d w = pc - pa;
+    const double sa = cross2(w, d2) / den, tc = cross2(w, d1) / den;
+    if (!(sa > 0.0 && sa < 1.0 && tc > 0.0 && tc < 1.0))
+        return out;
+    const Eigen::Vector3d on_ab = a + sa * (b - a), on_cd = c + tc * (d - c);
+    out.shape_change = std::abs((on_ab - on_cd).dot(n));
+    out.ok = std::isfinite(out.shape_change);
+    return out;
+}
+
+MoveCandidate evaluate_move(const SurfaceMesh& mesh, Vertex v, const Eigen::Vector3f& target,
+                            const CollapseRules& rules, ShapeChangeScratch& s,
+                            const std::vector<Eigen::Vector3f>& reference_normals)
+{
+    MoveCandidate out;
+    if (mesh.is_isolated(v) || mesh.is_boundary(v))
+        return out; // boundary vertices stay on the boundary curve
+    const Eigen::Vector3d p = mesh.point(v), q = target.cast<double>();
+    begin_star(s, mesh, p, p);
+    s.pts[2] = q;
+    thread_local std::vector<StarTriangle> old_tris, new_tris;
+    thread_local std::vector<Eigen::Vector3d> old_normals;
+    thread_local std::vector<std::pair<int, int>> moving;
+    old_tris.clear();
+    new_tris.clear();
+    old_normals.clear();
+    moving.clear();
+    bool too_long = false;
+    mesh.for_each_outgoing(v, [&](Halfedge hv) {
+        const int a = star_index(s, mesh, mesh.to_vertex(hv));
+        const int b = star_index(s, mesh, mesh.to_vertex(mesh.next(hv)));
+        old_tris.push_back({0, a, b});
+        new_tris.push_back({2, a, b});
+        old_normals.push_back((s.pts[a] - p).cross(s.pts[b] - p));
+        s.old_faces.push_back(mesh.face(hv));
+        moving.emplace_back(0, a);
+        too_long |= (s.pts[a] - q).norm() > rules.max_new_edge_length;
+    });
+    if (too_long)
+        return out;
+    CollapseRefusal why;
+    out.shape_change = star_overlay_bound(s, old_tris, new_tris, old_normals, moving, 1, rules, reference_normals, why);
+    out.ok = std::isfinite(out.shape_change);
     return out;
 }
 

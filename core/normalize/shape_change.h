@@ -103,4 +103,33 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
                                     ShapeChangeScratch& scratch,
                                     const std::vector<Eigen::Vector3f>& reference_normals = {});
 
+/// The outcome of evaluating an edge flip.
+struct FlipCandidate
+{
+    bool ok = false;
+    double shape_change = std::numeric_limits<double>::infinity(); ///< bound on D(before, after)
+};
+
+/// Evaluates flipping interior edge e: topology (`SurfaceMesh::is_flip_ok`),
+/// the same geometric rules as a collapse (no fold, no face turning more
+/// than the limit or more than 90° from its reference normal, no zero area),
+/// and the exact vertical-overlay bound, which for a flip is the gap between
+/// the two diagonals where they cross in projection.
+FlipCandidate evaluate_flip(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
+                            const std::vector<Eigen::Vector3f>& reference_normals = {});
+
+/// The outcome of evaluating a vertex move.
+struct MoveCandidate
+{
+    bool ok = false;
+    double shape_change = std::numeric_limits<double>::infinity(); ///< bound on D(before, after)
+};
+
+/// Evaluates moving interior vertex v to `target` (tangential relaxation):
+/// the same rules and vertical-overlay bound as a collapse, over the one-ring.
+/// Boundary vertices are refused (the boundary curve is kept).
+MoveCandidate evaluate_move(const SurfaceMesh& mesh, Vertex v, const Eigen::Vector3f& target,
+                            const CollapseRules& rules, ShapeChangeScratch& scratch,
+                            const std::vector<Eigen::Vector3f>& reference_normals = {});
+
 } // namespace meshres
