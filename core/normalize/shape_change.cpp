@@ -57,6 +57,13 @@ double segment_to_star_bound(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
     return std::max(segment_to_star_bound(p, m, tris, pts, depth + 1), segment_to_star_bound(m, q, tris, pts, depth + 1));
 }
 
+// One overlay point's gap as a function of the offset t of the new vertex
+// along the projection direction: |a + b·t|.
+struct GapTerm
+{
+    double a, b;
+};
+
 // Starts a star in the scratch buffers: points 0 and 1 are the moving old
 // vertices, 2 the new position, 3.. the ring, numbered on first sight.
 void begin_star(ShapeChangeScratch& s, const SurfaceMesh& mesh, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1)
@@ -99,8 +106,11 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
                           const std::vector<StarTriangle>& new_tris, const std::vector<Eigen::Vector3d>& old_normals,
                           const std::vector<std::pair<int, int>>& old_moving_edges, int n_old_movers,
                           const CollapseRules& rules, const std::vector<Eigen::Vector3f>& reference_normals,
-                          CollapseRefusal& why)
+                          CollapseRefusal& why, std::vector<GapTerm>* terms = nullptr,
+                          Eigen::Vector3d* normal_out = nullptr)
 {
+    if (terms)
+        terms->clear();
     // Projection direction: area-weighted mean normal of the old star.
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     double max_sq_len = 0;
@@ -153,8 +163,11 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
         s.z[i] = d.dot(n);
     }
 
-    // Height of a triangle set at a 2-D point, or NaN if outside all of them.
-    auto height_at = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector2d& q) {
+    if (normal_out)
+        *normal_out = n;
+    // Height of a triangle set at a 2-D point, or NaN if outside all of them;
+    // `w2` receives the weight of point 2 there.
+    auto height_at = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector2d& q, double& w2) {
         for (const auto& t : tris)
         {
             if (t.a < 0)
@@ -164,10 +177,14 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
             const double eps = -1e-12 * std::abs(area);
             const double wa = cross2(b - q, c - q), wb = cross2(c - q, a - q), wc = cross2(a - q, b - q);
             if (wa >= eps && wb >= eps && wc >= eps)
+            {
+                w2 = ((t.a == 2 ? wa : 0.0) + (t.b == 2 ? wb : 0.0) + (t.c == 2 ? wc : 0.0)) / area;
                 return (wa * s.z[t.a] + wb * s.z[t.b] + wc * s.z[t.c]) / area;
+            }
         }
         return std::nan("");
     };
+    bool offset_ok = true;
     auto exact_distance = [&](const std::vector<StarTriangle>& tris, const Eigen::Vector3d& q) {
         double best = kInf;
         for (const auto& t : tris)
@@ -176,9 +193,15 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
         return std::sqrt(best);
     };
     auto gap_at_vertex = [&](int i, const std::vector<StarTriangle>& other) {
-        const double zh = height_at(other, s.uv[i]);
+        double w2 = 0;
+        const double zh = height_at(other, s.uv[i], w2);
         if (std::isnan(zh)) // outside the other star's domain: a boundary sliver
+        {
+            offset_ok = false;
             return exact_distance(other, s.pts[i]);
+        }
+        if (terms) // point 2 moves the new surface (i = 0, 1) or the point itself (i = 2)
+            terms->push_back(i == 2 ? GapTerm{s.z[i] - zh, 1.0} : GapTerm{s.z[i] - zh, -w2});
         return std::abs(s.z[i] - zh);
     };
 
@@ -187,14 +210,29 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
         delta = std::max(delta, gap_at_vertex(1, new_tris));
 
     // Crossings of the moving old edges with the new spokes (from point 2).
+    // side[x + nring*k] = which side of spoke k point x lies on: a segment
+    // can only cross spoke k when its endpoints lie on opposite sides, which
+    // rejects most of the pairs with one multiply-subtract each.
     const int nring = int(s.ring.size());
+    const int npts = int(s.pts.size());
+    thread_local std::vector<double> side;
+    side.resize(std::size_t(npts) * nring);
+    const Eigen::Vector2d& pvv = s.uv[2];
+    for (int k = 0; k < nring; ++k)
+    {
+        const Eigen::Vector2d d2 = s.uv[k + 3] - pvv;
+        for (int x = 0; x < npts; ++x)
+            side[std::size_t(x) * nring + k] = cross2(d2, s.uv[x] - pvv);
+    }
     auto crossing_gap = [&](int a, int b) {
         const Eigen::Vector2d& pa = s.uv[a];
         const Eigen::Vector2d d1 = s.uv[b] - pa;
-        const Eigen::Vector2d& pvv = s.uv[2];
-        for (int r = 3; r < nring + 3; ++r)
+        const double* sa_side = &side[std::size_t(a) * nring];
+        const double* sb_side = &side[std::size_t(b) * nring];
+        for (int k = 0; k < nring; ++k)
         {
-            if (r == b)
+            const int r = k + 3;
+            if (r == b || !(sa_side[k] * sb_side[k] < 0.0))
                 continue;
             const Eigen::Vector2d d2 = s.uv[r] - pvv;
             const double den = cross2(d1, d2);
@@ -208,10 +246,14 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
             const double zo = s.z[a] + sa * (s.z[b] - s.z[a]);
             const double zn = s.z[2] + tb * (s.z[r] - s.z[2]);
             delta = std::max(delta, std::abs(zo - zn));
+            if (terms)
+                terms->push_back({zo - zn, -(1.0 - tb)});
         }
     };
     for (const auto& [a, b] : old_moving_edges)
         crossing_gap(a, b);
+    if (terms && !offset_ok)
+        terms->clear(); // slivers are measured in 3-D: no linear model
     why = CollapseRefusal::none;
     return delta;
 }
@@ -373,10 +415,61 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         if (mesh.to_vertex(hv) != v0)
             moving.emplace_back(1, ring_index(mesh.to_vertex(hv)));
     });
+    thread_local std::vector<GapTerm> terms;
+    Eigen::Vector3d proj_n;
+    const bool interior = !ba && !bb;
+    const bool optimise = interior && rules.placement == CollapsePlacement::plane_projection && rules.optimize_height;
     double delta = star_overlay_bound(s, old_tris, new_tris, old_normals, moving, 2, rules, reference_normals,
-                                      out.refusal);
+                                      out.refusal, optimise ? &terms : nullptr, &proj_n);
     if (!std::isfinite(delta))
         return out;
+    if (optimise && !terms.empty())
+    {
+        // Every overlay gap is |a + b t| for an offset t of v along the
+        // projection direction (the overlay itself does not change), so the
+        // bound is convex in t: minimise it by ternary search, then measure
+        // again at the rounded position and keep it only if it is better.
+        auto bound_at = [&](double t) {
+            double m = 0;
+            for (const auto& g : terms)
+                m = std::max(m, std::abs(g.a + g.b * t));
+            return m;
+        };
+        const double span = (p1 - p0).norm();
+        double lo = -span, hi = span;
+        for (int it = 0; it < 60; ++it)
+        {
+            const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+            if (bound_at(m1) <= bound_at(m2))
+                hi = m2;
+            else
+                lo = m1;
+        }
+        const double t = 0.5 * (lo + hi);
+        if (bound_at(t) < 0.999 * delta)
+        {
+            const Eigen::Vector3f moved = (pv + t * proj_n).cast<float>();
+            bool spokes_ok = true;
+            for (std::size_t i = 0; i < s.ring.size(); ++i)
+                spokes_ok &= (s.pts[i + 3] - moved.cast<double>()).norm() <= rules.max_new_edge_length;
+            if (spokes_ok)
+            {
+                s.pts[2] = moved.cast<double>();
+                CollapseRefusal why2;
+                const double d2 = star_overlay_bound(s, old_tris, new_tris, old_normals, moving, 2, rules,
+                                                     reference_normals, why2);
+                if (d2 < delta)
+                {
+                    delta = d2;
+                    out.position = moved;
+                }
+                else
+                {
+                    s.pts[2] = pv;
+                }
+            }
+        }
+    }
 
     // Boundary collapse: the boundary chain pre-p-q-post becomes pre-v-post
     // and the projected domains differ by slivers between the two chains.

@@ -53,6 +53,11 @@ struct CollapseRules
     /// A collapse is refused when any new face has an area below this
     /// fraction of the squared longest edge of the star (zero-area guard).
     double min_relative_area = 1e-10;
+    /// Refine equation (4)'s point along the projection direction to the
+    /// height that minimises the shape-change bound (interior collapses;
+    /// the bound is convex in that height). An addition to the paper; off by
+    /// default: measured 2-4% fewer faces for about twice the time.
+    bool optimize_height = false;
     /// A collapse is refused when it creates an edge longer than this
     /// (absolute length; infinity disables). The normalizer sets L_MAX so that
     /// a collapse never creates an edge that must be split again.
