@@ -49,7 +49,7 @@ public:
         rules_ = opt.collapse;
         if (opt.collapse_keeps_edges_below_max)
             rules_.max_new_edge_length = std::min(rules_.max_new_edge_length, lmax_);
-        cap_ = opt.max_operations ? opt.max_operations : 8 * m_.n_edges() + 1024;
+        cap_ = opt.max_operations ? opt.max_operations : std::numeric_limits<std::size_t>::max();
     }
 
     NormalizeReport run()
@@ -192,9 +192,13 @@ private:
     // The priority-queue loop of Figure 4, until the queue is empty.
     void drain_queue()
     {
+        // Without a user cap, each drain may apply 8x the edges it starts
+        // with: far more than any real run needs, but a hard stop should a
+        // pathological input make splits and collapses cycle.
+        const std::size_t drain_cap = ops_ + 8 * m_.n_edges() + 1024;
         while (!heap_.empty())
         {
-            if (ops_ >= cap_)
+            if (ops_ >= cap_ || ops_ >= drain_cap)
             {
                 report_.operation_cap_reached = true;
                 break;

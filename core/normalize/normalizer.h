@@ -29,7 +29,7 @@ struct NormalizeOptions
     /// Rounds of (drain the split/collapse queue, then flip edges and relax
     /// vertices). 1 = the paper's algorithm alone; more rounds even out
     /// the mesh further, every flip under the same C_MAX bound.
-    unsigned rounds = 3;
+    unsigned rounds = 5;
     /// Tangential relaxation between rounds (an addition to the paper, as in
     /// isotropic remeshing), every move under the same C_MAX bound.
     bool relax = true;
@@ -37,8 +37,9 @@ struct NormalizeOptions
     /// factor of the best queued key (1 = strictly best-first). Larger values
     /// trade a little ordering fidelity for fewer re-measurements.
     double order_slack = 1.0;
-    /// Hard cap on applied operations; 0 = 8 × (initial edges) + 1024. Reached
-    /// only by pathological input; the report says so.
+    /// Hard cap on applied operations; 0 = no global cap, and each round's
+    /// queue drain stops after 8 × (its starting edges) + 1024 operations.
+    /// Reached only by pathological input; the report says so.
     std::size_t max_operations = 0;
     MeshOpObserver* observer = nullptr;
     /// Called every ~65k operations with (operations so far, queue size).
