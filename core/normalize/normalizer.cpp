@@ -244,6 +244,11 @@ private:
     // all edges. Returns flips done.
     std::size_t flip_pass()
     {
+        // Valences once per pass, kept up to date by each flip.
+        valence_.assign(m_.vertices_size(), 0);
+        for (std::uint32_t h = 0; h < m_.halfedges_size(); ++h)
+            if (!m_.is_deleted(SurfaceMesh::edge(Halfedge(h))))
+                ++valence_[m_.from_vertex(Halfedge(h)).idx];
         std::size_t total = 0;
         for (int sweep = 0; sweep < 4; ++sweep)
         {
@@ -256,19 +261,21 @@ private:
                 const Halfedge h = SurfaceMesh::halfedge(e, 0), o = SurfaceMesh::halfedge(e, 1);
                 const Vertex a = m_.from_vertex(h), b = m_.to_vertex(h);
                 const Vertex c = m_.to_vertex(m_.next(h)), d = m_.to_vertex(m_.next(o));
-                auto dev = [&](Vertex v, int change) {
-                    const int target = m_.is_boundary(v) ? 4 : 6;
-                    const int x = int(m_.valence(v)) + change - target;
-                    return x * x;
-                };
-                const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
-                const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
                 // Flip to the shorter diagonal when valences do not get worse:
                 // measured better than pure valence optimisation, which
                 // lengthens edges (cylinder iqr/median 0.273 against 0.413).
                 const double l_old = (m_.point(a) - m_.point(b)).squaredNorm();
                 const double l_new = (m_.point(c) - m_.point(d)).squaredNorm();
-                if (!(l_new < l_old && after <= before))
+                if (!(l_new < l_old))
+                    continue;
+                auto dev = [&](Vertex v, int change) {
+                    const int target = m_.is_boundary(v) ? 4 : 6;
+                    const int x = int(valence_[v.idx]) + change - target;
+                    return x * x;
+                };
+                const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
+                const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
+                if (after > before)
                     continue;
                 const FlipCandidate fc = evaluate_flip(m_, e, rules_, reference_normal_);
                 if (!fc.ok)
@@ -280,6 +287,10 @@ private:
                     continue;
                 const Eigen::Vector3f ref = (reference_normal_[fh.idx] + reference_normal_[fo.idx]).normalized();
                 m_.flip(e);
+                --valence_[a.idx];
+                --valence_[b.idx];
+                ++valence_[c.idx];
+                ++valence_[d.idx];
                 face_bound_[fh.idx] = face_bound_[fo.idx] = bound;
                 // Each new face overlaps both old ones: the mean stays within
                 // 90° of both references whenever they are within 180°.
@@ -472,6 +483,7 @@ private:
     double lmin_ = 0, lmax_ = 0;
     std::size_t cap_ = 0;
     std::size_t ops_ = 0;
+    std::vector<std::uint32_t> valence_; // scratch of flip_pass
     std::vector<float> face_bound_; // accumulated shape change b(f), rounded up
     std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from
     std::vector<std::uint8_t> dirty_;
