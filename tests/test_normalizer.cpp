@@ -123,6 +123,7 @@ TEST_SUITE("normalizer")
         o.resolution = 4;
         o.spread = 2;
         o.max_shape_change = 1e-6;
+        o.rounds = 1; // the paper's algorithm alone
         const Run r = run(cube, o);
         const TopologySummary t = topology_summary(r.out);
         MESSAGE("cube: " << cube.n_vertices() << " -> " << t.vertices << " vertices, " << r.report.collapses
@@ -143,6 +144,7 @@ TEST_SUITE("normalizer")
         const IndexedMesh sphere = gen::make_sphere(so);
         const double v0 = enclosed_volume(sphere);
         NormalizeOptions o = options_for(sphere, 3.0, 0.01);
+        o.rounds = 1; // the paper's algorithm alone
         const Run plane = run(sphere, o);
         o.collapse.placement = CollapsePlacement::midpoint;
         const Run mid = run(sphere, o);

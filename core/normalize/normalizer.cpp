@@ -49,6 +49,7 @@ public:
         rules_ = opt.collapse;
         if (opt.collapse_keeps_edges_below_max)
             rules_.max_new_edge_length = std::min(rules_.max_new_edge_length, lmax_);
+        feature_cos_ = std::cos(opt.feature_angle_deg * M_PI / 180.0);
         cap_ = opt.max_operations ? opt.max_operations : std::numeric_limits<std::size_t>::max();
     }
 
@@ -277,6 +278,8 @@ private:
                 const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
                 if (after > before)
                     continue;
+                if (is_feature(e))
+                    continue;
                 const FlipCandidate fc = evaluate_flip(m_, e, rules_, reference_normal_);
                 if (!fc.ok)
                     continue;
@@ -309,6 +312,25 @@ private:
         return total;
     }
 
+    // A feature edge bends by more than the feature angle (dihedral angle
+    // between its faces' normals).
+    bool is_feature(Edge e) const
+    {
+        const Halfedge h = SurfaceMesh::halfedge(e, 0), o = SurfaceMesh::halfedge(e, 1);
+        if (m_.is_boundary(h) || m_.is_boundary(o))
+            return true;
+        const Eigen::Vector3d a = m_.point(m_.from_vertex(h)), b = m_.point(m_.to_vertex(h));
+        const Eigen::Vector3d c = m_.point(m_.to_vertex(m_.next(h))), d = m_.point(m_.to_vertex(m_.next(o)));
+        const Eigen::Vector3d n1 = (b - a).cross(c - a), n2 = (a - b).cross(d - b);
+        return n1.dot(n2) < feature_cos_ * n1.norm() * n2.norm();
+    }
+    bool on_feature(Vertex v) const
+    {
+        bool feature = false;
+        m_.for_each_outgoing(v, [&](Halfedge h) { feature = feature || is_feature(SurfaceMesh::edge(h)); });
+        return feature;
+    }
+
     // Tangential relaxation: each interior vertex moves towards the centroid
     // of its ring within its tangent plane, as isotropic remeshing does
     // (Botsch & Kobbelt 2004), when the move stays under the bound.
@@ -320,6 +342,8 @@ private:
             const Vertex v(vi);
             if (m_.is_deleted(v) || m_.is_isolated(v) || m_.is_boundary(v) || ops_ >= cap_)
                 continue;
+            if (on_feature(v))
+                continue; // creases and corners stay where they are
             const Eigen::Vector3d p = m_.point(v);
             Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
             int n = 0;
@@ -483,6 +507,7 @@ private:
     double lmin_ = 0, lmax_ = 0;
     std::size_t cap_ = 0;
     std::size_t ops_ = 0;
+    double feature_cos_ = 0;
     std::vector<std::uint32_t> valence_; // scratch of flip_pass
     std::vector<float> face_bound_; // accumulated shape change b(f), rounded up
     std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from

@@ -33,6 +33,11 @@ struct NormalizeOptions
     /// Tangential relaxation between rounds (an addition to the paper, as in
     /// isotropic remeshing), every move under the same C_MAX bound.
     bool relax = true;
+    /// Edges bending more than this (degrees between face normals) are
+    /// features: they are never flipped and their vertices never relaxed,
+    /// so creases and corners keep their place. Collapses along them remain
+    /// governed by the shape-change bound, as in the paper.
+    double feature_angle_deg = 30.0;
     /// A re-measured collapse is applied at once when its key is within this
     /// factor of the best queued key (1 = strictly best-first). Larger values
     /// trade a little ordering fidelity for fewer re-measurements.

@@ -38,6 +38,8 @@ long peak_rss_kib()
     return -1;
 }
 
+long g_peak_after_normalize = -1;
+
 void bench(const std::string& name, const IndexedMesh& in, int repeat)
 {
     const EdgeLengthStats s0 = edge_length_stats(in);
@@ -56,6 +58,7 @@ void bench(const std::string& name, const IndexedMesh& in, int repeat)
         out = m.to_indexed();
         times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
+    g_peak_after_normalize = peak_rss_kib();
     std::sort(times.begin(), times.end());
     const double t = times[times.size() / 2];
     const EdgeLengthStats s1 = edge_length_stats(out);
@@ -112,6 +115,7 @@ int main(int argc, char** argv)
         ++so.frequency;
     const IndexedMesh big = gen::make_sphere(so);
     bench("generated smooth sphere", big, 1);
-    std::printf("peak RSS %ld KiB (%.0f bytes per input triangle of the largest mesh)\n", peak_rss_kib(),
-                1024.0 * peak_rss_kib() / double(big.n_faces()));
+    std::printf("peak RSS through the last normalize %ld KiB (%.0f bytes per input triangle of the generated mesh; "
+                "run with --only-generated for that mesh alone)\n",
+                g_peak_after_normalize, 1024.0 * g_peak_after_normalize / double(big.n_faces()));
 }
