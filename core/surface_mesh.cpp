@@ -62,6 +62,21 @@ unsigned SurfaceMesh::valence(Vertex v) const
     return n;
 }
 
+bool SurfaceMesh::valence_at_most(Vertex v, unsigned k) const
+{
+    const Halfedge h0 = halfedge(v);
+    if (!h0.is_valid())
+        return true;
+    Halfedge h = h0;
+    for (unsigned n = 1; n <= k; ++n) // back at h0 after n steps: valence n
+    {
+        h = cw_rotated(h);
+        if (h == h0)
+            return true;
+    }
+    return false;
+}
+
 Halfedge SurfaceMesh::find_halfedge(Vertex a, Vertex b) const
 {
     Halfedge h0 = halfedge(a);
@@ -127,7 +142,7 @@ bool SurfaceMesh::is_collapse_ok(Halfedge h) const
             return false;
         // An interior valence-3 wing would be left with two faces on the
         // same three vertices (a tetrahedron-like cap).
-        if (!is_boundary(vl) && valence(vl) <= 3)
+        if (!is_boundary(vl) && valence_at_most(vl, 3))
             return false;
     }
     if (!is_boundary(o))
@@ -136,7 +151,7 @@ bool SurfaceMesh::is_collapse_ok(Halfedge h) const
         vr = to_vertex(o1);
         if (is_boundary(opposite(o1)) && is_boundary(opposite(o2)))
             return false;
-        if (!is_boundary(vr) && valence(vr) <= 3)
+        if (!is_boundary(vr) && valence_at_most(vr, 3))
             return false;
     }
     if (vl == vr) // both invalid (isolated edge) or the same wing
@@ -315,7 +330,7 @@ bool SurfaceMesh::is_flip_ok(Edge e) const
     if (c == d || find_halfedge(c, d).is_valid())
         return false;
     for (const Vertex v : {a, b})
-        if (valence(v) <= (is_boundary(v) ? 2u : 3u))
+        if (valence_at_most(v, is_boundary(v) ? 2u : 3u))
             return false;
     return true;
 }

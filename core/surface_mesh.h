@@ -94,6 +94,8 @@ public:
 
     /// Number of edges incident to v.
     unsigned valence(Vertex v) const;
+    /// valence(v) <= k, stopping after k + 1 steps around v.
+    bool valence_at_most(Vertex v, unsigned k) const;
     /// The halfedge from a to b, or invalid.
     Halfedge find_halfedge(Vertex a, Vertex b) const;
     /// The three vertices of a triangle, in order.

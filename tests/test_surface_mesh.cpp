@@ -135,6 +135,10 @@ TEST_SUITE("mesh")
         CHECK(m.valence(Vertex(0)) == 3);
         CHECK(!m.is_boundary(Vertex(6)));
         CHECK(m.valence(Vertex(6)) == 6);
+        CHECK(m.valence_at_most(Vertex(6), 6));
+        CHECK(!m.valence_at_most(Vertex(6), 5));
+        CHECK(m.valence_at_most(Vertex(0), 3));
+        CHECK(!m.valence_at_most(Vertex(0), 2));
     }
 
     TEST_CASE("build: refuses non-manifold and inconsistent input")

@@ -218,11 +218,11 @@ private:
             {
                 // Stale (or a wing's valence dropped without the star
                 // changing): measure now. If the measured key is still
-                // within the slack of the best queued key, apply at once.
+                // within the tolerance of the best queued key, apply at once.
                 EdgeKey exact;
                 if (!measure(e, l, exact))
                     continue;
-                if (!heap_.empty() && !within_slack(exact, heap_.top()))
+                if (!heap_.empty() && !within_tolerance(exact, heap_.top()))
                 {
                     heap_.push_or_update(exact);
                     continue;
@@ -383,12 +383,9 @@ private:
         return moves;
     }
 
-    bool within_slack(const EdgeKey& k, const EdgeKey& top) const
+    bool within_tolerance(const EdgeKey& k, const EdgeKey& top) const
     {
-        if (k < top)
-            return true;
-        return double(k.primary) <= opt_.order_slack * double(top.primary) &&
-               double(k.secondary) <= opt_.order_slack * double(top.secondary);
+        return k < top || double(k.primary) <= double(top.primary) + opt_.order_tolerance * opt_.max_shape_change;
     }
 
     // Measures the collapse of e; false when refused. Fills its exact key.

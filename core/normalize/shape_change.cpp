@@ -292,7 +292,7 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         if (mesh.is_boundary(SurfaceMesh::opposite(s1)) && mesh.is_boundary(SurfaceMesh::opposite(s2)))
             return out;
         const Vertex w = mesh.to_vertex(s1);
-        if (!mesh.is_boundary(w) && mesh.valence(w) <= 3)
+        if (!mesh.is_boundary(w) && mesh.valence_at_most(w, 3))
             return out;
     }
 
