@@ -85,13 +85,18 @@ public:
             report_.rounds = round;
             if (round >= opt_.rounds || report_.operation_cap_reached)
                 break;
+            changed_.assign(m_.vertices_size(), 0);
             const std::size_t changed = flip_pass() + (opt_.relax ? relax_pass() : 0);
             if (changed == 0)
                 break;
-            // Flips changed stars and lengths everywhere they happened.
-            for (std::uint32_t e = 0; e < m_.edges_size(); ++e)
-                if (!m_.is_deleted(Edge(e)))
-                    update_edge(e);
+            // Flips and moves changed the stars of every edge incident to a
+            // vertex of a changed face: requeue exactly those.
+            for (std::uint32_t v = 0; v < changed_.size(); ++v)
+                if (changed_[v])
+                {
+                    changed_[v] = 0;
+                    m_.for_each_outgoing(Vertex(v), [&](Halfedge h) { update_edge(SurfaceMesh::edge(h).idx); });
+                }
         }
         report_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return report_;
@@ -290,6 +295,7 @@ private:
                     continue;
                 const Eigen::Vector3f ref = (reference_normal_[fh.idx] + reference_normal_[fo.idx]).normalized();
                 m_.flip(e);
+                changed_[a.idx] = changed_[b.idx] = changed_[c.idx] = changed_[d.idx] = 1;
                 --valence_[a.idx];
                 --valence_[b.idx];
                 ++valence_[c.idx];
@@ -372,6 +378,8 @@ private:
                 continue;
             const Eigen::Vector3f old = m_.position(v);
             m_.set_position(v, tf);
+            changed_[v.idx] = 1;
+            m_.for_each_outgoing(v, [&](Halfedge h) { changed_[m_.to_vertex(h).idx] = 1; });
             m_.for_each_outgoing(v, [&](Halfedge h) { face_bound_[m_.face(h).idx] = bound; });
             report_.max_accumulated_shape_change = std::max(report_.max_accumulated_shape_change, double(bound));
             ++moves;
@@ -506,6 +514,7 @@ private:
     std::size_t ops_ = 0;
     double feature_cos_ = 0;
     std::vector<std::uint32_t> valence_; // scratch of flip_pass
+    std::vector<std::uint8_t> changed_;  // vertices of faces changed by flips and moves this round
     std::vector<float> face_bound_; // accumulated shape change b(f), rounded up
     std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from
     std::vector<std::uint8_t> dirty_;
