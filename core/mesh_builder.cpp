@@ -26,8 +26,11 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
     if (nf > (std::size_t(1) << 30) || nv > (std::size_t(1) << 31))
         throw InvalidArgument("mesh too large for 32-bit handles");
 
-    std::vector<DirectedEdge> de;
-    de.reserve(3 * nf);
+    // Directed edges ordered by (min vertex, max vertex, corner): a counting
+    // sort on the min vertex (stable, so corners stay in order), then an
+    // insertion sort of each small bucket on the max vertex. Same order as a
+    // comparison sort, in linear time.
+    std::vector<std::uint32_t> bucket_start(nv + 1, 0);
     for (std::uint32_t f = 0; f < nf; ++f)
     {
         const Triangle& t = in.triangles[f];
@@ -38,13 +41,38 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
                 throw InvalidArgument("face " + std::to_string(f) + " has an out-of-range vertex index");
             if (a == b)
                 throw InvalidArgument("face " + std::to_string(f) + " repeats a vertex");
-            const std::uint64_t lo = std::min(a, b), hi = std::max(a, b);
-            de.push_back({(lo << 32) | hi, 3 * f + k});
+            ++bucket_start[std::min(a, b) + 1];
         }
     }
-    std::sort(de.begin(), de.end(), [](const DirectedEdge& x, const DirectedEdge& y) {
-        return x.key != y.key ? x.key < y.key : x.corner < y.corner;
-    });
+    for (std::size_t v = 0; v < nv; ++v)
+        bucket_start[v + 1] += bucket_start[v];
+    std::vector<DirectedEdge> de(3 * nf);
+    {
+        std::vector<std::uint32_t> fill(bucket_start.begin(), bucket_start.end() - 1);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            for (unsigned k = 0; k < 3; ++k)
+            {
+                const std::uint32_t a = in.triangles[f][k], b = in.triangles[f][(k + 1) % 3];
+                const std::uint64_t lo = std::min(a, b), hi = std::max(a, b);
+                de[fill[lo]++] = {(lo << 32) | hi, 3 * f + k};
+            }
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+    {
+        const auto first = de.begin() + bucket_start[v], last = de.begin() + bucket_start[v + 1];
+        for (auto it = first + (first != last); it < last; ++it) // stable insertion sort on the key
+        {
+            const DirectedEdge x = *it;
+            auto j = it;
+            while (j > first && (j - 1)->key > x.key)
+            {
+                *j = *(j - 1);
+                --j;
+            }
+            *j = x;
+        }
+    }
+    bucket_start = {};
 
     SurfaceMesh m;
     m.reserve(nv, de.size(), nf);
