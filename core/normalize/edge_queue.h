@@ -4,8 +4,11 @@
 /// Indexed d-ary min-heap over edge indices with O(log n) insert, update and
 /// removal. Keys are (primary, secondary) with the edge index as the final
 /// tie-break, so the pop order — and the normalizer's output — is
-/// deterministic. Arity 4 measured fastest for this workload (shallower than
-/// a binary heap, children share a cache line); see tools/bench.
+/// deterministic. The normalizer uses arity 8, chosen by measurement
+/// (tools/bench/bench_edge_queue, and bench_normalize on the 1M-triangle
+/// sphere: arity 8 2.67 s vs arity 4 2.83 s, median of 3, same output); a
+/// shallower tree wins because pops dominate and 8 keys of 12 bytes span
+/// two cache lines.
 
 #include <algorithm>
 #include <cstdint>
@@ -29,7 +32,7 @@ struct EdgeKey
     }
 };
 
-template <unsigned Arity = 4>
+template <unsigned Arity = 8>
 class IndexedEdgeHeap
 {
 public:

@@ -519,7 +519,7 @@ private:
     std::vector<Eigen::Vector3f> reference_normal_; // normal of the input face each face descends from
     std::vector<std::uint8_t> dirty_;
     std::vector<Candidate> cand_;
-    IndexedEdgeHeap<4> heap_;
+    IndexedEdgeHeap<> heap_;
     ShapeChangeScratch scratch_;
     NormalizeReport report_;
 };
