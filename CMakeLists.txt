@@ -9,6 +9,7 @@ endif()
 option(MESHRES_BUILD_TESTS "Build the doctest suite" ON)
 option(MESHRES_BUILD_TOOLS "Build the meshres CLI, generators and benchmarks" ON)
 option(MESHRES_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(MESHRES_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(zstd REQUIRED)
@@ -83,6 +84,15 @@ if(MESHRES_BUILD_TOOLS)
   target_link_libraries(bench_edge_queue PRIVATE meshres_core meshres_warnings)
   add_executable(resolution_feasibility tools/bench/resolution_feasibility.cpp)
   target_link_libraries(resolution_feasibility PRIVATE meshres_core meshres_warnings)
+endif()
+
+if(MESHRES_BUILD_FUZZERS)
+  add_executable(fuzz_mesh_pipeline tools/fuzz/fuzz_mesh_pipeline.cpp)
+  target_compile_options(fuzz_mesh_pipeline PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_mesh_pipeline PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_mesh_pipeline PRIVATE meshres_core)
+  # The library itself is instrumented too, so the fuzzer sees its coverage.
+  target_compile_options(meshres_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 endif()
 
 if(MESHRES_BUILD_TESTS)
