@@ -6,6 +6,8 @@
 
 #include "core/surface_mesh.h"
 
+#include "core/error.h"
+
 #include <algorithm>
 #include <string>
 
@@ -244,6 +246,109 @@ void SurfaceMesh::collapse(Halfedge h)
             vhe_[vr.idx] = o2.idx;
         adjust_outgoing_halfedge(vr);
     }
+}
+
+Vertex SurfaceMesh::vertex_split(Vertex v1, Vertex vl, Vertex vr, const Eigen::Vector3f& p0, Vertex reuse)
+{
+    const Halfedge hl = vl.is_valid() ? find_halfedge(v1, vl) : Halfedge();
+    const Halfedge hr = vr.is_valid() ? find_halfedge(v1, vr) : Halfedge();
+    const Halfedge hb = halfedge(v1); // the boundary halfedge when a wing is missing
+    // The halfedges that move to the new vertex: clockwise after hr (or from
+    // the boundary gap) up to hl (or the boundary gap), exclusive.
+    const Halfedge start = vr.is_valid() ? cw_rotated(hr) : hb;
+    const Halfedge stop = vl.is_valid() ? hl : hb;
+    thread_local std::vector<Halfedge> moving;
+    moving.clear();
+    if (!start.is_valid() || !stop.is_valid())
+        throw InvalidArgument("vertex_split: a wing is not a neighbour of the kept vertex");
+    for (Halfedge h = start; h != stop; h = cw_rotated(h))
+    {
+        moving.push_back(h);
+        if (moving.size() > hto_.size())
+            throw InvalidArgument("vertex_split: the wings do not bound a fan of the kept vertex");
+    }
+
+    Vertex v0;
+    if (reuse.is_valid() && reuse.idx < vpos_.size() && vdel_[reuse.idx])
+    {
+        v0 = reuse;
+        vdel_[v0.idx] = 0;
+        --deleted_vertices_;
+        vpos_[v0.idx] = p0;
+    }
+    else
+    {
+        v0 = add_vertex(p0);
+    }
+    for (const Halfedge h : moving)
+        hto_[opposite(h).idx] = v0.idx;
+    const Halfedge e0 = new_edge(v0, v1); // v0->v1
+    Halfedge a_left;
+
+    if (vl.is_valid())
+    {
+        // Face of hl (x_k, v1, vl) becomes (x_k, v0, vl) through a new edge
+        // v0->vl; hl joins the re-created face (v0, v1, vl).
+        const Halfedge a = new_edge(v0, vl);
+        a_left = a;
+        const Face fl = face(hl);
+        set_next(prev(hl), a);
+        set_next(a, next(hl));
+        hface_[a.idx] = fl.idx;
+        if (fl.is_valid() && halfedge(fl) == hl) // fl is a hole when v1-vl is a boundary edge
+            fhe_[fl.idx] = a.idx;
+        const Face f = new_face();
+        set_next(e0, hl);
+        set_next(hl, opposite(a));
+        set_next(opposite(a), e0);
+        hface_[e0.idx] = hface_[hl.idx] = hface_[opposite(a).idx] = f.idx;
+        fhe_[f.idx] = e0.idx;
+    }
+    else
+    {
+        // v0->v1 is a boundary halfedge, entered from the moved boundary edge.
+        set_next(prev(hb), e0);
+        set_next(e0, hb);
+    }
+    const Halfedge ohr = hr.is_valid() ? opposite(hr) : Halfedge();
+    if (vr.is_valid())
+    {
+        // Face of vr->v1 (vr, v1, x_1) becomes (vr, v0, x_1) through a new
+        // edge vr->v0; vr->v1 joins the re-created face (v1, v0, vr).
+        const Halfedge b = new_edge(vr, v0);
+        const Face fr = face(ohr);
+        set_next(prev(ohr), b);
+        set_next(b, next(ohr));
+        hface_[b.idx] = fr.idx;
+        if (fr.is_valid() && halfedge(fr) == ohr)
+            fhe_[fr.idx] = b.idx;
+        const Face f = new_face();
+        const Halfedge oe0 = opposite(e0);
+        set_next(oe0, opposite(b));
+        set_next(opposite(b), ohr);
+        set_next(ohr, oe0);
+        hface_[oe0.idx] = hface_[opposite(b).idx] = hface_[ohr.idx] = f.idx;
+        fhe_[f.idx] = oe0.idx;
+    }
+    else
+    {
+        // v1->v0 is a boundary halfedge, followed by the boundary halfedge
+        // that now leaves v0: the first moved one, or, when v0 was a corner
+        // with no other neighbour, the new edge v0->vl.
+        const Halfedge oe0 = opposite(e0);
+        const Halfedge after = moving.empty() ? a_left : hb;
+        set_next(prev(after), oe0);
+        set_next(oe0, after);
+    }
+
+    vhe_[v0.idx] = e0.idx;
+    adjust_outgoing_halfedge(v0);
+    vhe_[v1.idx] = opposite(e0).idx;
+    adjust_outgoing_halfedge(v1);
+    for (const Vertex w : {vl, vr})
+        if (w.is_valid())
+            adjust_outgoing_halfedge(w);
+    return v0;
 }
 
 Halfedge SurfaceMesh::split(Edge e, const Eigen::Vector3f& p)

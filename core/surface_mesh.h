@@ -134,6 +134,21 @@ public:
     /// \pre is_collapse_ok(h). The caller sets the kept vertex's position.
     void collapse(Halfedge h);
 
+    /// The inverse of `collapse`: splits `kept` into itself and a new vertex
+    /// at `position`, re-creating the faces (new, kept, wing_left) and
+    /// (kept, new, wing_right). The new vertex takes over kept's edges that
+    /// lie clockwise after wing_right and before wing_left; an invalid wing
+    /// means that side is a boundary edge. Applied right after
+    /// `collapse(h)` with h's wings, it restores the connectivity exactly
+    /// (the new edges and faces get new handles; the vertex gets `reuse`
+    /// when that is a deleted vertex, else a new handle, so that undoing a
+    /// sequence of collapses can keep every vertex handle).
+    /// \pre both wings are neighbours of kept (or invalid, kept then on the
+    ///      boundary); at least one is valid.
+    /// \throws InvalidArgument when the wings do not bound a fan of kept.
+    Vertex vertex_split(Vertex kept, Vertex wing_left, Vertex wing_right, const Eigen::Vector3f& position,
+                        Vertex reuse = Vertex());
+
     /// Splits edge e at point p: one new vertex, and two new faces (one on a
     /// boundary edge). The new vertex's outgoing halfedge is returned,
     /// pointing at to_vertex of halfedge(e,0) before the split.

@@ -4,10 +4,14 @@
 
 #include "core/error.h"
 #include "core/surface_mesh.h"
+#include "tools/generators/generators.h"
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 using namespace meshres;
@@ -234,5 +238,87 @@ TEST_SUITE("mesh")
         const IndexedMesh out = build_surface_mesh(in).to_indexed();
         CHECK(out.positions == in.positions);
         CHECK(out.triangles == in.triangles);
+    }
+}
+
+namespace {
+
+// Connectivity compared up to renumbering: each triangle as its three
+// vertex positions (bit patterns), rotated to start at the smallest, sorted.
+std::vector<std::array<std::array<std::uint32_t, 3>, 3>> canonical(const SurfaceMesh& m)
+{
+    const IndexedMesh x = m.to_indexed();
+    std::vector<std::array<std::array<std::uint32_t, 3>, 3>> out;
+    auto bits = [&](std::uint32_t v) {
+        std::array<std::uint32_t, 3> b;
+        std::memcpy(b.data(), x.positions[v].data(), 12);
+        return b;
+    };
+    for (const auto& t : x.triangles)
+    {
+        std::array<std::array<std::uint32_t, 3>, 3> c{bits(t[0]), bits(t[1]), bits(t[2])};
+        const auto first = std::min_element(c.begin(), c.end()) - c.begin();
+        std::rotate(c.begin(), c.begin() + first, c.end());
+        out.push_back(c);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+} // namespace
+
+TEST_SUITE("mesh")
+{
+    TEST_CASE("vertex_split undoes collapse exactly, interior and boundary")
+    {
+        for (std::uint64_t seed = 1; seed <= 8; ++seed)
+        {
+            gen::SphereOptions so;
+            so.frequency = 5;
+            SurfaceMesh m = build_surface_mesh(seed % 2 ? grid(7, 6) : gen::make_sphere(so));
+            // jitter positions so that canonical comparison is unambiguous
+            std::uint64_t s = seed;
+            for (std::uint32_t v = 0; v < m.vertices_size(); ++v)
+                m.set_position(Vertex(v), m.position(Vertex(v)) +
+                                              Eigen::Vector3f(float(splitmix(s) % 1000) * 1e-5f,
+                                                              float(splitmix(s) % 1000) * 1e-5f, 0.0f));
+            const auto original = canonical(m);
+            struct Undo
+            {
+                Vertex removed, kept, wl, wr;
+                Eigen::Vector3f removed_pos, kept_pos;
+            };
+            std::vector<Undo> undo;
+            std::vector<decltype(canonical(m))> states{original};
+            for (int step = 0; step < 400 && m.n_faces() > 8; ++step)
+            {
+                const auto e = Edge(std::uint32_t(splitmix(s) % m.edges_size()));
+                if (m.is_deleted(e))
+                    continue;
+                const Halfedge h = SurfaceMesh::halfedge(e, unsigned(splitmix(s) % 2));
+                if (!m.is_collapse_ok(h))
+                    continue;
+                const Halfedge o = SurfaceMesh::opposite(h);
+                Undo u{m.from_vertex(h), m.to_vertex(h), m.is_boundary(h) ? Vertex() : m.to_vertex(m.next(h)),
+                       m.is_boundary(o) ? Vertex() : m.to_vertex(m.next(o)), m.position(m.from_vertex(h)),
+                       m.position(m.to_vertex(h))};
+                m.collapse(h);
+                m.set_position(u.kept, 0.5f * (u.removed_pos + u.kept_pos));
+                undo.push_back(u);
+                states.push_back(canonical(m));
+            }
+            REQUIRE(undo.size() > 5);
+            std::string why;
+            for (std::size_t i = undo.size(); i-- > 0;)
+            {
+                const Undo& u = undo[i];
+                CHECK(m.vertex_split(u.kept, u.wl, u.wr, u.removed_pos, u.removed) == u.removed);
+                m.set_position(u.kept, u.kept_pos);
+                INFO("seed " << seed << " undo " << i);
+                REQUIRE_MESSAGE(m.is_valid(&why), why);
+                REQUIRE(canonical(m) == states[i]);
+            }
+            CHECK(canonical(m) == original);
+        }
     }
 }
