@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/surface_mesh.h"
+#include "tests/mesh_compare.h"
 #include "tools/generators/generators.h"
 
 #include <doctest/doctest.h>
@@ -241,32 +242,6 @@ TEST_SUITE("mesh")
     }
 }
 
-namespace {
-
-// Connectivity compared up to renumbering: each triangle as its three
-// vertex positions (bit patterns), rotated to start at the smallest, sorted.
-std::vector<std::array<std::array<std::uint32_t, 3>, 3>> canonical(const SurfaceMesh& m)
-{
-    const IndexedMesh x = m.to_indexed();
-    std::vector<std::array<std::array<std::uint32_t, 3>, 3>> out;
-    auto bits = [&](std::uint32_t v) {
-        std::array<std::uint32_t, 3> b;
-        std::memcpy(b.data(), x.positions[v].data(), 12);
-        return b;
-    };
-    for (const auto& t : x.triangles)
-    {
-        std::array<std::array<std::uint32_t, 3>, 3> c{bits(t[0]), bits(t[1]), bits(t[2])};
-        const auto first = std::min_element(c.begin(), c.end()) - c.begin();
-        std::rotate(c.begin(), c.begin() + first, c.end());
-        out.push_back(c);
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
-} // namespace
-
 TEST_SUITE("mesh")
 {
     TEST_CASE("vertex_split undoes collapse exactly, interior and boundary")
@@ -282,14 +257,14 @@ TEST_SUITE("mesh")
                 m.set_position(Vertex(v), m.position(Vertex(v)) +
                                               Eigen::Vector3f(float(splitmix(s) % 1000) * 1e-5f,
                                                               float(splitmix(s) % 1000) * 1e-5f, 0.0f));
-            const auto original = canonical(m);
+            const auto original = test::canonical(m.to_indexed());
             struct Undo
             {
                 Vertex removed, kept, wl, wr;
                 Eigen::Vector3f removed_pos, kept_pos;
             };
             std::vector<Undo> undo;
-            std::vector<decltype(canonical(m))> states{original};
+            std::vector<std::vector<test::CanonicalTriangle>> states{original};
             for (int step = 0; step < 400 && m.n_faces() > 8; ++step)
             {
                 const auto e = Edge(std::uint32_t(splitmix(s) % m.edges_size()));
@@ -305,7 +280,7 @@ TEST_SUITE("mesh")
                 m.collapse(h);
                 m.set_position(u.kept, 0.5f * (u.removed_pos + u.kept_pos));
                 undo.push_back(u);
-                states.push_back(canonical(m));
+                states.push_back(test::canonical(m.to_indexed()));
             }
             REQUIRE(undo.size() > 5);
             std::string why;
@@ -316,9 +291,9 @@ TEST_SUITE("mesh")
                 m.set_position(u.kept, u.kept_pos);
                 INFO("seed " << seed << " undo " << i);
                 REQUIRE_MESSAGE(m.is_valid(&why), why);
-                REQUIRE(canonical(m) == states[i]);
+                REQUIRE(test::canonical(m.to_indexed()) == states[i]);
             }
-            CHECK(canonical(m) == original);
+            CHECK(test::canonical(m.to_indexed()) == original);
         }
     }
 }

@@ -1,0 +1,134 @@
+// Copyright meshres developers. MIT licence.
+// Redo and undo of the normalizer's operations. Each inverse is the
+// operation that exactly undoes it on the mesh as the forward operation left
+// it: split <-> collapse of the new vertex into `to`, collapse <-> vertex
+// split with the recorded wings, flip <-> flip of the new diagonal, move <->
+// move back.
+
+#include "core/oplog/op_log.h"
+
+#include "core/error.h"
+
+#include <string>
+
+namespace meshres {
+
+void OpLog::on_split(const SplitEvent& e)
+{
+    records_.push_back({OpKind::split, e.new_vertex, e.from, e.to, e.wing_left, e.wing_right, {e.position, {}, {}}});
+}
+
+void OpLog::on_collapse(const CollapseEvent& e)
+{
+    records_.push_back({OpKind::collapse,
+                        e.removed,
+                        e.kept,
+                        {},
+                        e.wing_left,
+                        e.wing_right,
+                        {e.removed_position, e.kept_position, e.new_position}});
+}
+
+void OpLog::on_flip(const FlipEvent& e)
+{
+    records_.push_back({OpKind::flip, {}, e.a, e.b, e.c, e.d, {}});
+}
+
+void OpLog::on_move(const MoveEvent& e)
+{
+    records_.push_back({OpKind::move, e.vertex, {}, {}, {}, {}, {e.old_position, e.new_position, {}}});
+}
+
+namespace {
+
+Halfedge require_halfedge(const SurfaceMesh& m, Vertex from, Vertex to, std::size_t i)
+{
+    const Halfedge h = (from.is_valid() && to.is_valid() && from.idx < m.vertices_size() && to.idx < m.vertices_size())
+                           ? m.find_halfedge(from, to)
+                           : Halfedge();
+    if (!h.is_valid())
+        throw InvalidArgument("op log record " + std::to_string(i) + " does not fit the mesh: no edge " +
+                              std::to_string(from.idx) + "-" + std::to_string(to.idx));
+    return h;
+}
+
+} // namespace
+
+void OpLog::apply(SurfaceMesh& m, std::size_t first, std::size_t last) const
+{
+    for (std::size_t i = first; i < last && i < records_.size(); ++i)
+    {
+        const OpRecord& r = records_[i];
+        switch (r.kind)
+        {
+        case OpKind::split:
+        {
+            // Split along the recorded direction so new handles match the run.
+            const Halfedge h = require_halfedge(m, r.a, r.b, i);
+            const Edge e = SurfaceMesh::edge(h);
+            if (SurfaceMesh::halfedge(e, 0) != h)
+                throw InvalidArgument("op log record " + std::to_string(i) + ": split direction differs");
+            m.split(e, r.p[0]);
+            break;
+        }
+        case OpKind::collapse:
+        {
+            const Halfedge h = require_halfedge(m, r.v, r.a, i);
+            if (!m.is_collapse_ok(h))
+                throw InvalidArgument("op log record " + std::to_string(i) + ": collapse not allowed here");
+            m.collapse(h);
+            m.set_position(r.a, r.p[2]);
+            break;
+        }
+        case OpKind::flip:
+        {
+            const Edge e = SurfaceMesh::edge(require_halfedge(m, r.a, r.b, i));
+            if (!m.is_flip_ok(e))
+                throw InvalidArgument("op log record " + std::to_string(i) + ": flip not allowed here");
+            m.flip(e);
+            break;
+        }
+        case OpKind::move:
+            m.set_position(r.v, r.p[1]);
+            break;
+        }
+    }
+}
+
+void OpLog::revert(SurfaceMesh& m, std::size_t first, std::size_t last) const
+{
+    for (std::size_t i = std::min(last, records_.size()); i-- > first;)
+    {
+        const OpRecord& r = records_[i];
+        switch (r.kind)
+        {
+        case OpKind::split:
+        {
+            // The new vertex collapses back into `to`; nobody else moved.
+            const Halfedge h = require_halfedge(m, r.v, r.b, i);
+            if (!m.is_collapse_ok(h))
+                throw InvalidArgument("op log record " + std::to_string(i) + ": cannot undo split");
+            m.collapse(h);
+            break;
+        }
+        case OpKind::collapse:
+            require_halfedge(m, r.a, r.c.is_valid() ? r.c : r.d, i);
+            m.vertex_split(r.a, r.c, r.d, r.p[0], r.v);
+            m.set_position(r.a, r.p[1]);
+            break;
+        case OpKind::flip:
+        {
+            const Edge e = SurfaceMesh::edge(require_halfedge(m, r.c, r.d, i));
+            if (!m.is_flip_ok(e))
+                throw InvalidArgument("op log record " + std::to_string(i) + ": cannot undo flip");
+            m.flip(e);
+            break;
+        }
+        case OpKind::move:
+            m.set_position(r.v, r.p[0]);
+            break;
+        }
+    }
+}
+
+} // namespace meshres
