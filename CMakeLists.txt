@@ -49,6 +49,8 @@ add_library(meshres_core
   core/normalize/normalizer.cpp
   # op log
   core/oplog/op_log.cpp
+  # hierarchy
+  core/hierarchy/hierarchy.cpp
 )
 target_include_directories(meshres_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(meshres_core PUBLIC cxx_std_20)
@@ -112,6 +114,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_shared_meshes.cpp
     tests/test_cli.cpp
     tests/test_op_log.cpp
+    tests/test_hierarchy.cpp
   )
   target_link_libraries(meshres_tests PRIVATE meshres_core meshres_generators doctest::doctest meshres_warnings)
   target_compile_definitions(meshres_tests PRIVATE

@@ -56,9 +56,21 @@ public:
     NormalizeReport run()
     {
         const auto t0 = std::chrono::steady_clock::now();
-        face_bound_.assign(m_.faces_size(), 0.0f);
-        reference_normal_.resize(m_.faces_size(), Eigen::Vector3f::Zero());
-        for (std::uint32_t f = 0; f < m_.faces_size(); ++f)
+        // Carried state (a hierarchy's previous level) or a fresh start.
+        NormalizeState* carried = opt_.state;
+        const bool resume = carried && carried->face_bound.size() == m_.faces_size() &&
+                            carried->reference_normal.size() == m_.faces_size();
+        if (resume)
+        {
+            face_bound_ = std::move(carried->face_bound);
+            reference_normal_ = std::move(carried->reference_normal);
+        }
+        else
+        {
+            face_bound_.assign(m_.faces_size(), 0.0f);
+            reference_normal_.assign(m_.faces_size(), Eigen::Vector3f::Zero());
+        }
+        for (std::uint32_t f = 0; f < m_.faces_size() && !resume; ++f)
         {
             if (m_.is_deleted(Face(f)))
                 continue;
@@ -97,6 +109,15 @@ public:
                     changed_[v] = 0;
                     m_.for_each_outgoing(Vertex(v), [&](Halfedge h) { update_edge(SurfaceMesh::edge(h).idx); });
                 }
+        }
+        for (std::uint32_t f = 0; f < m_.faces_size(); ++f)
+            if (!m_.is_deleted(Face(f)))
+                report_.max_accumulated_shape_change =
+                    std::max(report_.max_accumulated_shape_change, double(face_bound_[f]));
+        if (carried)
+        {
+            carried->face_bound = std::move(face_bound_);
+            carried->reference_normal = std::move(reference_normal_);
         }
         report_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         return report_;
@@ -374,7 +395,7 @@ private:
             if (!mc.ok)
                 continue;
             const float bound = round_up(bound_before + mc.shape_change);
-            if (!(double(bound) <= opt_.max_shape_change))
+            if (!(double(bound) <= opt_.relax_budget * opt_.max_shape_change))
                 continue;
             const Eigen::Vector3f old = m_.position(v);
             m_.set_position(v, tf);

@@ -12,8 +12,18 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace meshres {
+
+/// What one run leaves for the next on the same mesh (a hierarchy's next
+/// level): per face, the bound on its distance to the original input and the
+/// normal of the input face it descends from. Indexed by face handle.
+struct NormalizeState
+{
+    std::vector<float> face_bound;
+    std::vector<Eigen::Vector3f> reference_normal;
+};
 
 /// Parameters of `normalize`. All lengths are in the mesh's units.
 struct NormalizeOptions
@@ -33,6 +43,13 @@ struct NormalizeOptions
     /// Tangential relaxation between rounds (an addition to the paper, as in
     /// isotropic remeshing), every move under the same C_MAX bound.
     bool relax = true;
+    /// Relaxation moves may raise a face's bound only up to this fraction of
+    /// C_MAX. Bounds add up along chains of moves (each takes the max over
+    /// its fan plus its own change), far faster than the true distance does,
+    /// so unlimited relaxation can leave little budget for collapses in later
+    /// rounds or levels. Measured: 0.5 helps hierarchies slightly but costs
+    /// evenness (fandisk iqr/median 0.273 -> 0.293), so the default is 1.
+    double relax_budget = 1.0;
     /// Edges bending more than this (degrees between face normals) are
     /// features: they are never flipped and their vertices never relaxed,
     /// so creases and corners keep their place. Collapses along them remain
@@ -48,6 +65,10 @@ struct NormalizeOptions
     /// Reached only by pathological input; the report says so.
     std::size_t max_operations = 0;
     MeshOpObserver* observer = nullptr;
+    /// When set: read as the starting state if it matches the mesh (else the
+    /// run starts fresh, the mesh being its own input), written back at the
+    /// end. Lets successive runs keep one bound against the first input.
+    NormalizeState* state = nullptr;
     /// Called every ~65k operations with (operations so far, queue size).
     std::function<void(std::size_t, std::size_t)> progress;
 };
@@ -64,7 +85,8 @@ struct NormalizeReport
     std::size_t refused_collapses = 0;   ///< evaluations that found the collapse invalid or over C_MAX
     /// Refusals by reason, indexed by CollapseRefusal (0 = over C_MAX).
     std::size_t refused_by_reason[6] = {0, 0, 0, 0, 0, 0};
-    double max_accumulated_shape_change = 0; ///< bound on the distance to the input, <= C_MAX
+    double max_accumulated_shape_change = 0; ///< bound on the distance to the input (the first one when
+                                             ///< a state is carried), <= C_MAX
     bool operation_cap_reached = false;
     double seconds = 0;
 };

@@ -1,0 +1,63 @@
+// Copyright meshres developers. MIT licence.
+// Hierarchy of normalized meshes (Johnson & Hebert 1998, §4): each level
+// doubles the target resolution of the previous one.
+
+#include "core/hierarchy/hierarchy.h"
+
+#include "core/error.h"
+#include "core/metrics/hausdorff.h"
+
+#include <cmath>
+#include <string>
+
+namespace meshres {
+
+Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& options)
+{
+    if (!(options.resolution > 0) || !(options.spread > 0) || !(options.max_shape_change >= 0))
+        throw InvalidArgument("hierarchy: resolution and spread must be positive, max shape change >= 0");
+    Hierarchy h;
+    h.input = input;
+    SurfaceMesh mesh = build_surface_mesh(input);
+    NormalizeState state;
+    for (unsigned k = 0; k < std::max(1u, options.max_levels); ++k)
+    {
+        const double scale = std::ldexp(1.0, int(k));
+        NormalizeOptions o = options.normalize;
+        o.resolution = scale * options.resolution;
+        o.spread = scale * options.spread;
+        o.max_shape_change = options.max_shape_change * std::pow(options.shape_change_growth, double(k));
+        o.observer = &h.log;
+        o.state = &state;
+        const NormalizeReport r = normalize(mesh, o);
+
+        HierarchyLevel level;
+        level.resolution_target = o.resolution;
+        level.spread_target = o.spread;
+        level.max_shape_change = o.max_shape_change;
+        level.op_end = h.log.size();
+        level.bound = r.max_accumulated_shape_change;
+        const IndexedMesh m = mesh.to_indexed();
+        level.vertices = m.n_vertices();
+        level.faces = m.n_faces();
+        level.edges = edge_length_stats(m);
+        if (options.measure_hausdorff)
+            level.hausdorff = hausdorff(m, input).distance;
+        h.levels.push_back(level);
+        if (level.faces < options.min_faces || (k > 0 && r.collapses == 0))
+            break;
+    }
+    return h;
+}
+
+IndexedMesh extract_level(const Hierarchy& h, std::size_t k)
+{
+    if (k >= h.levels.size())
+        throw InvalidArgument("level " + std::to_string(k) + " does not exist (the hierarchy has " +
+                              std::to_string(h.levels.size()) + ")");
+    SurfaceMesh mesh = build_surface_mesh(h.input);
+    h.log.apply(mesh, 0, h.levels[k].op_end);
+    return mesh.to_indexed();
+}
+
+} // namespace meshres

@@ -1,0 +1,62 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// The multiresolution hierarchy of Johnson & Hebert §4: level 0 normalizes
+/// the input to L0, and level k normalizes level k−1 to 2^k·L0 (spread
+/// 2^k·LD), so that the resolution doubles per level. The accumulated shape
+/// change is carried from level to level, so level k stays within C_k of
+/// the *input*. One op log spans all levels; a level is a prefix of it.
+
+#include "core/indexed_mesh.h"
+#include "core/metrics/edge_stats.h"
+#include "core/normalize/normalizer.h"
+#include "core/oplog/op_log.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace meshres {
+
+/// Parameters of `build_hierarchy`. Lengths are absolute, in mesh units.
+struct HierarchyOptions
+{
+    double resolution = 0;       ///< L0 of level 0; > 0
+    double spread = 0;           ///< LD of level 0; > 0
+    double max_shape_change = 0; ///< C_0; level k allows C_k = C_0 · growth^k
+    /// C_k grows with the resolution by default (×2 per level, like L): a
+    /// coarser level may deviate proportionally more.
+    double shape_change_growth = 2.0;
+    unsigned max_levels = 8;
+    /// Stop after a level with fewer faces than this, or that could not
+    /// coarsen its predecessor (no collapse applied): it is too small to go on.
+    std::size_t min_faces = 100;
+    bool measure_hausdorff = true; ///< measure each level against the input (dense sampling)
+    NormalizeOptions normalize;    ///< rules, rounds, ...; lengths and observer are set per level
+};
+
+struct HierarchyLevel
+{
+    double resolution_target = 0, spread_target = 0, max_shape_change = 0; ///< L_k, LD_k, C_k
+    std::size_t op_end = 0;   ///< records [0, op_end) of the log reach this level
+    std::size_t vertices = 0, faces = 0;
+    EdgeLengthStats edges;    ///< measured resolution (median), spread, ...
+    double bound = 0;         ///< the normalizer's bound on the distance to the input
+    double hausdorff = -1;    ///< measured two-sided distance to the input (-1 if not measured)
+};
+
+struct Hierarchy
+{
+    IndexedMesh input;
+    OpLog log;
+    std::vector<HierarchyLevel> levels;
+};
+
+/// Builds the levels. \pre input as for build_surface_mesh.
+/// \throws InvalidArgument on non-positive L0 or LD, negative C_0.
+Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& options);
+
+/// Level k's mesh, replayed from the input: bit-identical to the level built.
+/// \throws InvalidArgument if k is out of range.
+IndexedMesh extract_level(const Hierarchy& hierarchy, std::size_t k);
+
+} // namespace meshres
