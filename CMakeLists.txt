@@ -77,6 +77,7 @@ if(MESHRES_BUILD_TOOLS)
     tools/meshres/cmd_normalize.cpp
     tools/meshres/cmd_stats.cpp
     tools/meshres/cmd_sample.cpp
+    tools/meshres/cmd_hierarchy.cpp
   )
   target_link_libraries(meshres PRIVATE meshres_core meshres_generators CLI11::CLI11 nlohmann_json::nlohmann_json
                                         meshres_warnings)

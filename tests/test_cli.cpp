@@ -160,4 +160,23 @@ TEST_SUITE("cli")
         CHECK(run("normalize " + (d / "tet.off").string() + " -o " + (d / "o.ply").string() + " --resolution 1%", d)
                   .code != 0);
     }
+
+    TEST_CASE("hierarchy writes each level with stats and histogram")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_hierarchy");
+        const fs::path sample = meshres::test::samples_dir() / "fandisk.off";
+        const Result r = run("hierarchy " + sample.string() + " --out-dir " + (d / "h").string() + " --levels 3 -q", d);
+        REQUIRE(r.code == 0);
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::string base = (d / "h" / ("level_" + std::to_string(k))).string();
+            CHECK(fs::file_size(base + ".ply") > 1000);
+            CHECK(slurp(base + ".svg").find("median = ") != std::string::npos);
+            const std::string j = slurp(base + ".json");
+            for (const char* key : {"\"resolution\"", "\"hausdorff_to_input\"", "\"max_shape_change\""})
+                CHECK(j.find(key) != std::string::npos);
+        }
+        CHECK(fs::exists(d / "h" / "hierarchy.json"));
+        CHECK(run("hierarchy " + sample.string() + " --out-dir " + (d / "h").string() + " --levels 0", d).code != 0);
+    }
 }

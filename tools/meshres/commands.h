@@ -14,5 +14,6 @@ using Command = std::function<int()>;
 Command add_normalize(CLI::App& app);
 Command add_stats(CLI::App& app);
 Command add_sample(CLI::App& app);
+Command add_hierarchy(CLI::App& app);
 
 } // namespace meshres::cli

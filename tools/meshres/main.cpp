@@ -15,13 +15,11 @@ int main(int argc, char** argv)
     app.require_subcommand(1);
     app.set_version_flag("--version", "meshres 0.1.0");
     std::map<const CLI::App*, meshres::cli::Command> commands;
-    for (auto add : {meshres::cli::add_normalize, meshres::cli::add_stats, meshres::cli::add_sample})
+    for (auto add : {meshres::cli::add_normalize, meshres::cli::add_stats, meshres::cli::add_sample,
+                     meshres::cli::add_hierarchy})
     {
-        const auto before = app.get_subcommands({});
         auto cmd = add(app);
-        const auto after = app.get_subcommands({});
-        commands[after.back()] = cmd;
-        (void)before;
+        commands[app.get_subcommands({}).back()] = cmd;
     }
     try
     {
