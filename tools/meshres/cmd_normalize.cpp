@@ -74,6 +74,9 @@ int run_normalize(const NormalizeArgs& a)
     j["max_shape_change"] = opt.max_shape_change;
     j["splits"] = r.splits;
     j["collapses"] = r.collapses;
+    j["flips"] = r.flips;
+    j["moves"] = r.moves;
+    j["rounds"] = r.rounds;
     j["seconds"] = r.seconds;
     j["max_accumulated_shape_change"] = r.max_accumulated_shape_change;
     j["faces_before"] = faces_before;
@@ -90,7 +93,8 @@ int run_normalize(const NormalizeArgs& a)
     else
     {
         std::printf("%s -> %s\n", a.input.c_str(), a.output.c_str());
-        std::printf("  splits %zu, collapses %zu, %.3f s\n", r.splits, r.collapses, r.seconds);
+        std::printf("  splits %zu, collapses %zu, flips %zu, moves %zu (%u rounds), %.3f s\n", r.splits, r.collapses,
+                    r.flips, r.moves, r.rounds, r.seconds);
         std::printf("  faces       %zu -> %zu\n", faces_before, out.n_faces());
         std::printf("  resolution  %.6g -> %.6g (target %.6g)\n", before.median, after.median, opt.resolution);
         std::printf("  spread      %.6g -> %.6g (iqr/median %.3f -> %.3f)\n", before.spread, after.spread,
