@@ -56,6 +56,14 @@ target_include_directories(meshres_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(meshres_core PUBLIC cxx_std_20)
 target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE meshres_warnings)
 
+# ---- progressive stream --------------------------------------------------------
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+add_library(meshres_stream
+  stream/writer.cpp
+  stream/reader.cpp
+)
+target_link_libraries(meshres_stream PUBLIC meshres_core PRIVATE zstd::libzstd_shared ${XXHASH_LIBRARY} meshres_warnings)
+
 if(MESHRES_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
   # ---- synthetic data generators (the paper's four kinds of data) ----------
@@ -116,8 +124,9 @@ if(MESHRES_BUILD_TESTS)
     tests/test_cli.cpp
     tests/test_op_log.cpp
     tests/test_hierarchy.cpp
+    tests/test_stream.cpp
   )
-  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_generators doctest::doctest meshres_warnings)
+  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest meshres_warnings)
   target_compile_definitions(meshres_tests PRIVATE
     MESHRES_SHARED_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     MESHRES_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples"

@@ -3,7 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
       libeigen3-dev libdraco-dev draco libtinygltf-dev libzstd-dev zstd
-      doctest-dev libcli11-dev nlohmann-json3-dev)
+      doctest-dev libcli11-dev nlohmann-json3-dev libxxhash-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
