@@ -86,8 +86,9 @@ if(MESHRES_BUILD_TOOLS)
     tools/meshres/cmd_stats.cpp
     tools/meshres/cmd_sample.cpp
     tools/meshres/cmd_hierarchy.cpp
+    tools/meshres/cmd_stream.cpp
   )
-  target_link_libraries(meshres PRIVATE meshres_core meshres_generators CLI11::CLI11 nlohmann_json::nlohmann_json
+  target_link_libraries(meshres PRIVATE meshres_core meshres_stream meshres_generators CLI11::CLI11 nlohmann_json::nlohmann_json
                                         meshres_warnings)
 
   # ---- benchmarks -------------------------------------------------------------

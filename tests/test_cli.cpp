@@ -179,4 +179,34 @@ TEST_SUITE("cli")
         CHECK(fs::exists(d / "h" / "hierarchy.json"));
         CHECK(run("hierarchy " + sample.string() + " --out-dir " + (d / "h").string() + " --levels 0", d).code != 0);
     }
+
+    TEST_CASE("build, info and extract a stream; a truncated stream needs --allow-partial")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_stream");
+        const fs::path sample = meshres::test::samples_dir() / "three_peaks.off";
+        const std::string mrs = (d / "s.mrs").string();
+        REQUIRE(run("build " + sample.string() + " -o " + mrs + " --levels 3 -q", d).code == 0);
+        const Result info = run("info " + mrs + " --json", d);
+        REQUIRE(info.code == 0);
+        CHECK(info.out.find("\"bits_per_vertex\"") != std::string::npos);
+        CHECK(info.out.find("\"input\"") != std::string::npos);
+        REQUIRE(run("extract " + mrs + " -o " + (d / "full.off").string() + " -q", d).code == 0);
+        CHECK(slurp(d / "full.off").size() > 1000);
+        REQUIRE(run("extract " + mrs + " -o " + (d / "l1.ply").string() + " --level 1 -q", d).code == 0);
+        CHECK(run("extract " + mrs + " -o " + (d / "l9.ply").string() + " --level 9 -q", d).code != 0);
+        // a prefix: refused by default, the finest complete state with --allow-partial
+        const std::string bytes = slurp(mrs);
+        write(d / "part.mrs", bytes.substr(0, bytes.size() / 2));
+        const Result part = run("extract " + (d / "part.mrs").string() + " -o " + (d / "p.ply").string(), d);
+        CHECK(part.code != 0);
+        CHECK(part.err.find("--allow-partial") != std::string::npos);
+        CHECK(!fs::exists(d / "p.ply"));
+        CHECK(run("extract " + (d / "part.mrs").string() + " -o " + (d / "p.ply").string() + " --allow-partial -q", d)
+                  .code == 0);
+        CHECK(fs::exists(d / "p.ply"));
+        write(d / "junk.mrs", "not a stream at all, just text");
+        const Result junk = run("info " + (d / "junk.mrs").string(), d);
+        CHECK(junk.code != 0);
+        CHECK(junk.err.find("junk.mrs") != std::string::npos);
+    }
 }

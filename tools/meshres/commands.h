@@ -15,5 +15,8 @@ Command add_normalize(CLI::App& app);
 Command add_stats(CLI::App& app);
 Command add_sample(CLI::App& app);
 Command add_hierarchy(CLI::App& app);
+Command add_build(CLI::App& app);
+Command add_info(CLI::App& app);
+Command add_extract(CLI::App& app);
 
 } // namespace meshres::cli

@@ -16,7 +16,8 @@ int main(int argc, char** argv)
     app.set_version_flag("--version", "meshres 0.1.0");
     std::map<const CLI::App*, meshres::cli::Command> commands;
     for (auto add : {meshres::cli::add_normalize, meshres::cli::add_stats, meshres::cli::add_sample,
-                     meshres::cli::add_hierarchy})
+                     meshres::cli::add_hierarchy, meshres::cli::add_build, meshres::cli::add_info,
+                     meshres::cli::add_extract})
     {
         auto cmd = add(app);
         commands[app.get_subcommands({}).back()] = cmd;
