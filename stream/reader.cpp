@@ -51,6 +51,24 @@ struct Cursor
             return ok = false, 0;
         return *p++;
     }
+    Eigen::Vector3f pos_xor(const Eigen::Vector3f& predictor)
+    {
+        if (end - p < 12)
+            return ok = false, Eigen::Vector3f::Zero();
+        Eigen::Vector3f v;
+        for (int i = 0; i < 3; ++i)
+        {
+            std::uint32_t x, b;
+            std::memcpy(&x, p + 4 * i, 4);
+            std::memcpy(&b, &predictor[i], 4);
+            x ^= b;
+            std::memcpy(&v[i], &x, 4);
+        }
+        p += 12;
+        if (!v.allFinite())
+            ok = false;
+        return v;
+    }
     Eigen::Vector3f pos()
     {
         if (end - p < 12)
@@ -237,7 +255,8 @@ bool Decoder::apply_records(const std::string& data, std::uint32_t count)
                 const Vertex kept = vertex(c.varint());
                 const std::uint64_t l = c.varint(), r = c.varint();
                 const Vertex wl = l ? vertex(l - 1) : Vertex(), wr = r ? vertex(r - 1) : Vertex();
-                const Eigen::Vector3f pn = c.pos(), pk = c.pos();
+                const Eigen::Vector3f predictor = kept.is_valid() ? mesh_.position(kept) : Eigen::Vector3f::Zero();
+                const Eigen::Vector3f pn = c.pos_xor(predictor), pk = c.pos_xor(predictor);
                 if (!c.ok || (!wl.is_valid() && !wr.is_valid()) || wl == kept || wr == kept || wl == wr)
                     return error_ = "bad vertex split record " + std::to_string(i), false;
                 if ((wl.is_valid() && !mesh_.find_halfedge(kept, wl).is_valid()) ||
@@ -269,7 +288,7 @@ bool Decoder::apply_records(const std::string& data, std::uint32_t count)
             case RecordType::move:
             {
                 const Vertex v = vertex(c.varint());
-                const Eigen::Vector3f p = c.pos();
+                const Eigen::Vector3f p = c.pos_xor(v.is_valid() ? mesh_.position(v) : Eigen::Vector3f::Zero());
                 if (!c.ok)
                     return error_ = "bad move record " + std::to_string(i), false;
                 mesh_.set_position(v, p);

@@ -37,6 +37,18 @@ void put_pos(std::string& s, const Eigen::Vector3f& p)
     for (int i = 0; i < 3; ++i)
         put_f32(s, p[i]);
 }
+// A position as its bits XOR those of a nearby position: the sign, exponent
+// and high mantissa bits mostly cancel, which zstd then squeezes. Lossless.
+void put_pos_xor(std::string& s, const Eigen::Vector3f& p, const Eigen::Vector3f& predictor)
+{
+    for (int i = 0; i < 3; ++i)
+    {
+        std::uint32_t a, b;
+        std::memcpy(&a, &p[i], 4);
+        std::memcpy(&b, &predictor[i], 4);
+        put_u32(s, a ^ b);
+    }
+}
 
 struct BlockState
 {
@@ -169,8 +181,9 @@ std::string encode(const Hierarchy& h, const WriteOptions& opt)
                 put_varint(raw, kept);
                 put_varint(raw, r.c.is_valid() ? std::uint64_t(wl) + 1 : 0);
                 put_varint(raw, r.d.is_valid() ? std::uint64_t(wr) + 1 : 0);
-                put_pos(raw, r.p[0]);
-                put_pos(raw, r.p[1]);
+                const Eigen::Vector3f predictor = reader.position(Vertex(kept));
+                put_pos_xor(raw, r.p[0], predictor);
+                put_pos_xor(raw, r.p[1], predictor);
                 const Vertex nv = reader.vertex_split(Vertex(kept), r.c.is_valid() ? Vertex(wl) : Vertex(),
                                                       r.d.is_valid() ? Vertex(wr) : Vertex(), r.p[0]);
                 reader.set_position(Vertex(kept), r.p[1]);
@@ -209,7 +222,7 @@ std::string encode(const Hierarchy& h, const WriteOptions& opt)
                 const std::uint32_t v = rid(r.v);
                 put_u8(raw, std::uint8_t(RecordType::move));
                 put_varint(raw, v);
-                put_pos(raw, r.p[0]);
+                put_pos_xor(raw, r.p[0], reader.position(Vertex(v)));
                 reader.set_position(Vertex(v), r.p[0]);
                 break;
             }
