@@ -94,6 +94,8 @@ if(MESHRES_BUILD_TOOLS)
   # ---- benchmarks -------------------------------------------------------------
   add_executable(bench_normalize tools/bench/bench_normalize.cpp)
   target_link_libraries(bench_normalize PRIVATE meshres_core meshres_generators meshres_warnings)
+  add_executable(bench_stream tools/bench/bench_stream.cpp)
+  target_link_libraries(bench_stream PRIVATE meshres_core meshres_stream meshres_generators meshres_warnings)
   add_executable(bench_edge_queue tools/bench/bench_edge_queue.cpp)
   target_link_libraries(bench_edge_queue PRIVATE meshres_core meshres_warnings)
   add_executable(resolution_feasibility tools/bench/resolution_feasibility.cpp)

@@ -217,12 +217,13 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
         // A record takes at least 3 bytes: refuse counts the payload cannot hold.
         if (std::uint64_t(items) * 3 > usize)
             return error_ = where + ": record count does not match its size", false;
-        // Apply to a copy so that a bad record leaves the last good state.
-        SurfaceMesh backup = mesh_;
+        // Each record is checked before it is applied, so a record that does
+        // not fit (possible only in a crafted stream whose checksum still
+        // verifies) stops decoding on a valid mesh, inside this block.
         if (!apply_records(raw, items))
         {
-            mesh_ = std::move(backup);
             error_ = where + ": " + error_;
+            partial_block_ = true;
             return false;
         }
         records_applied_ += items;

@@ -64,6 +64,9 @@ public:
     std::uint64_t records_applied() const { return records_applied_; }
     bool stopped() const { return stopped_ || !error_.empty(); } ///< target reached or error
     bool complete() const { return blocks_.size() == block_count_ && header_read_; }
+    /// True when decoding stopped inside a block (a record that did not fit):
+    /// the mesh is valid but is not a state the stream's writer produced.
+    bool stopped_inside_block() const { return partial_block_; }
 
 private:
     bool decode_block(const std::uint8_t* header, const std::uint8_t* payload);
@@ -74,7 +77,7 @@ private:
     std::vector<std::uint8_t> buffer_;
     std::size_t consumed_ = 0;
     std::uint64_t offset_base_ = 0; // stream offset of buffer_[0]
-    bool header_read_ = false, has_mesh_ = false, stopped_ = false;
+    bool header_read_ = false, has_mesh_ = false, stopped_ = false, partial_block_ = false;
     std::uint32_t level_count_ = 0, block_count_ = 0;
     std::uint64_t record_count_ = 0, records_applied_ = 0;
     SurfaceMesh mesh_;

@@ -89,10 +89,28 @@ void append_block(std::string& out, BlockKind kind, bool ends_level, std::uint16
     out += packed;
 }
 
+// The state after an intermediate block. The resolution is the median of
+// a deterministic sample of at most 8192 live edges (evenly strided), so
+// that a block costs O(sample) rather than a pass over the whole mesh;
+// level checkpoints carry the exact figures from the hierarchy.
 BlockState state_of(const SurfaceMesh& m, float error)
 {
+    std::vector<double> lengths;
+    const std::size_t stride = std::max<std::size_t>(1, m.edges_size() / 8192);
+    for (std::size_t e = 0; e < m.edges_size(); e += stride)
+        if (!m.is_deleted(Edge(std::uint32_t(e))))
+            lengths.push_back(m.edge_length(Edge(std::uint32_t(e))));
+    const float median = lengths.empty() ? 0.0f : float(edge_length_stats(lengths).median);
+    std::uint32_t vertices = 0;
+    for (std::uint32_t v = 0; v < m.vertices_size(); ++v)
+        vertices += !m.is_deleted(Vertex(v)) && !m.is_isolated(Vertex(v));
+    return {vertices, std::uint32_t(m.n_faces()), median, error};
+}
+
+BlockState exact_state(const SurfaceMesh& m)
+{
     const IndexedMesh x = m.to_indexed();
-    return {std::uint32_t(x.n_vertices()), std::uint32_t(x.n_faces()), float(edge_length_stats(x).median), error};
+    return {std::uint32_t(x.n_vertices()), std::uint32_t(x.n_faces()), float(edge_length_stats(x).median), 0.0f};
 }
 
 } // namespace
@@ -156,7 +174,7 @@ std::string encode(const Hierarchy& h, const WriteOptions& opt)
         std::uint32_t count = 0;
         auto flush = [&](bool ends_level) {
             const BlockState after =
-                ends_level ? (to_input ? state_of(reader, 0.0f)
+                ends_level ? (to_input ? exact_state(reader)
                                        : BlockState{std::uint32_t(h.levels[coarsest - t].vertices),
                                                     std::uint32_t(h.levels[coarsest - t].faces),
                                                     float(h.levels[coarsest - t].edges.median),
