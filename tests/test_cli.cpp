@@ -186,6 +186,10 @@ TEST_SUITE("cli")
         const fs::path sample = meshres::test::samples_dir() / "three_peaks.off";
         const std::string mrs = (d / "s.mrs").string();
         REQUIRE(run("build " + sample.string() + " -o " + mrs + " --levels 3 -q", d).code == 0);
+        // splits and collapses only: fewer records, a smaller stream
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "r1.mrs").string() + " --levels 3 --rounds 1 -q", d)
+                    .code == 0);
+        CHECK(fs::file_size(d / "r1.mrs") < fs::file_size(mrs));
         const Result info = run("info " + mrs + " --json", d);
         REQUIRE(info.code == 0);
         CHECK(info.out.find("\"bits_per_vertex\"") != std::string::npos);

@@ -24,6 +24,7 @@ struct BuildArgs
     unsigned levels = 4;
     std::string resolution = "2x", spread, max_shape_change = "0.1%";
     int quantize = 0;
+    unsigned rounds = 5;
     bool quiet = false;
 };
 
@@ -45,6 +46,7 @@ int run_build(const BuildArgs& a)
     o.max_shape_change = c_arg.resolve(s0.median, diagonal);
     o.max_levels = a.levels;
     o.measure_hausdorff = false;
+    o.normalize.rounds = std::max(1u, a.rounds);
     if (!(o.resolution > 0) || !(o.spread > 0))
         throw InvalidArgument("--resolution and --spread must be positive");
     const Hierarchy h = build_hierarchy(input, o);
@@ -156,6 +158,10 @@ Command add_build(CLI::App& app)
     sub->add_option("--spread", args->spread, "LD of level 0; default L0/2");
     sub->add_option("--max-shape-change", args->max_shape_change, "C_0, doubling per level")->capture_default_str();
     sub->add_option("--quantize", args->quantize, "Position bits (not implemented yet)");
+    sub->add_option("--rounds", args->rounds,
+                    "Normalizer rounds per level: 1 = splits and collapses only (a much smaller stream), more = "
+                    "flips and relaxation between rounds (more even levels)")
+        ->capture_default_str();
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
