@@ -64,6 +64,30 @@ double LengthArg::resolve(double resolution, double diagonal) const
     return value;
 }
 
+void ResolutionArgs::validate() const
+{
+    LengthArg::parse(resolution, "--resolution", false);
+    if (!spread.empty())
+        LengthArg::parse(spread, "--spread", false);
+    LengthArg::parse(max_shape_change, "--max-shape-change", true);
+}
+
+ResolutionArgs::Lengths ResolutionArgs::resolve(const IndexedMesh& input) const
+{
+    const double median = edge_length_stats(input).median;
+    const double diagonal = bbox_diagonal(input);
+    Lengths l;
+    l.resolution = LengthArg::parse(resolution, "--resolution", false).resolve(median, diagonal);
+    l.spread = spread.empty() ? 0.5 * l.resolution
+                              : LengthArg::parse(spread, "--spread", false).resolve(median, diagonal);
+    l.max_shape_change = LengthArg::parse(max_shape_change, "--max-shape-change", true).resolve(median, diagonal);
+    if (!(l.resolution > 0))
+        throw InvalidArgument("--resolution must be positive");
+    if (!(l.spread > 0))
+        throw InvalidArgument("--spread must be positive");
+    return l;
+}
+
 IndexedMesh load_mesh(const std::string& path, bool quiet)
 {
     IndexedMesh mesh = read_mesh(path);

@@ -24,6 +24,23 @@ struct LengthArg
     double resolve(double resolution, double diagonal) const;
 };
 
+/// The L0 / LD / C_MAX options shared by normalize, hierarchy and build.
+struct ResolutionArgs
+{
+    std::string resolution = "2x"; ///< L0
+    std::string spread;            ///< LD; empty = L0 / 2
+    std::string max_shape_change = "0.1%";
+
+    /// Parses all three so that bad values fail before any work. \throws InvalidArgument.
+    void validate() const;
+    struct Lengths
+    {
+        double resolution, spread, max_shape_change;
+    };
+    /// Absolute lengths for `input`. \throws InvalidArgument.
+    Lengths resolve(const IndexedMesh& input) const;
+};
+
 /// Reads a mesh, repairs what can be repaired (printing one warning line per
 /// repair to stderr unless quiet) and refuses what cannot.
 /// \throws InputError naming the file.

@@ -21,14 +21,13 @@ struct HierarchyArgs
 {
     std::string input, out_dir;
     unsigned levels = 4;
-    std::string resolution = "2x", spread, max_shape_change = "0.1%";
+    ResolutionArgs lengths;
     bool json = false, quiet = false;
 };
 
 int run_hierarchy(const HierarchyArgs& a)
 {
-    const LengthArg l0_arg = LengthArg::parse(a.resolution, "--resolution", false);
-    const LengthArg c_arg = LengthArg::parse(a.max_shape_change, "--max-shape-change", true);
+    a.lengths.validate();
     if (a.levels < 1 || a.levels > 16)
         throw InvalidArgument("--levels must be between 1 and 16");
     std::error_code ec;
@@ -36,16 +35,12 @@ int run_hierarchy(const HierarchyArgs& a)
     if (ec || !std::filesystem::is_directory(a.out_dir))
         throw OutputError("cannot create directory " + a.out_dir + (ec ? ": " + ec.message() : ""));
     const IndexedMesh input = load_mesh(a.input, a.quiet);
-    const EdgeLengthStats s0 = edge_length_stats(input);
-    const double diagonal = bbox_diagonal(input);
+    const ResolutionArgs::Lengths l0 = a.lengths.resolve(input);
     HierarchyOptions o;
-    o.resolution = l0_arg.resolve(s0.median, diagonal);
-    o.spread = a.spread.empty() ? 0.5 * o.resolution
-                                : LengthArg::parse(a.spread, "--spread", false).resolve(s0.median, diagonal);
-    o.max_shape_change = c_arg.resolve(s0.median, diagonal);
+    o.resolution = l0.resolution;
+    o.spread = l0.spread;
+    o.max_shape_change = l0.max_shape_change;
     o.max_levels = a.levels;
-    if (!(o.resolution > 0) || !(o.spread > 0))
-        throw InvalidArgument("--resolution and --spread must be positive");
     const Hierarchy h = build_hierarchy(input, o);
 
     nlohmann::ordered_json summary;
@@ -95,10 +90,10 @@ Command add_hierarchy(CLI::App& app)
         ->required();
     sub->add_option("--levels", args->levels, "Number of levels (fewer when a level is too small to go on)")
         ->capture_default_str();
-    sub->add_option("--resolution", args->resolution, "L0 of level 0: a length or a multiple (2x)")
+    sub->add_option("--resolution", args->lengths.resolution, "L0 of level 0: a length or a multiple (2x)")
         ->capture_default_str();
-    sub->add_option("--spread", args->spread, "LD of level 0; default L0/2");
-    sub->add_option("--max-shape-change", args->max_shape_change,
+    sub->add_option("--spread", args->lengths.spread, "LD of level 0; default L0/2");
+    sub->add_option("--max-shape-change", args->lengths.max_shape_change,
                     "C_0 (doubles per level): a length, Nx, or a percentage of the diagonal")
         ->capture_default_str();
     sub->add_flag("--json", args->json, "Print the summary as JSON");

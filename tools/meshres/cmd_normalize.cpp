@@ -19,9 +19,7 @@ namespace {
 struct NormalizeArgs
 {
     std::string input, output, histogram;
-    std::string resolution = "2x";
-    std::string spread;               // default: L0 / 2
-    std::string max_shape_change = "0.1%";
+    ResolutionArgs lengths;
     std::string placement = "plane";
     bool json = false, quiet = false;
 };
@@ -29,22 +27,16 @@ struct NormalizeArgs
 int run_normalize(const NormalizeArgs& a)
 {
     check_mesh_output_path(a.output);
-    const LengthArg l0_arg = LengthArg::parse(a.resolution, "--resolution", false);
-    const LengthArg c_arg = LengthArg::parse(a.max_shape_change, "--max-shape-change", true);
+    a.lengths.validate();
     IndexedMesh input = load_mesh(a.input, a.quiet);
     const EdgeLengthStats before = edge_length_stats(input);
-    const double diagonal = bbox_diagonal(input);
+    const ResolutionArgs::Lengths lengths = a.lengths.resolve(input);
 
     NormalizeOptions opt;
-    opt.resolution = l0_arg.resolve(before.median, diagonal);
-    opt.spread = a.spread.empty() ? 0.5 * opt.resolution
-                                  : LengthArg::parse(a.spread, "--spread", false).resolve(before.median, diagonal);
-    opt.max_shape_change = c_arg.resolve(before.median, diagonal);
+    opt.resolution = lengths.resolution;
+    opt.spread = lengths.spread;
+    opt.max_shape_change = lengths.max_shape_change;
     opt.collapse.placement = a.placement == "midpoint" ? CollapsePlacement::midpoint : CollapsePlacement::plane_projection;
-    if (!(opt.resolution > 0))
-        throw InvalidArgument("--resolution must be positive");
-    if (!(opt.spread > 0))
-        throw InvalidArgument("--spread must be positive");
     Progress progress(a.quiet);
     opt.progress = [&](std::size_t done, std::size_t queued) { progress("normalize", done, queued); };
 
@@ -113,12 +105,12 @@ Command add_normalize(CLI::App& app)
     CLI::App* sub = app.add_subcommand("normalize", "Normalize edge lengths to a target resolution");
     sub->add_option("input", args->input, "Input mesh (.obj .ply .off .stl)")->required();
     sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off)")->required();
-    sub->add_option("--resolution", args->resolution,
+    sub->add_option("--resolution", args->lengths.resolution,
                     "Target median edge length L0: a length, or a multiple of the input's (2x)")
         ->capture_default_str();
-    sub->add_option("--spread", args->spread,
+    sub->add_option("--spread", args->lengths.spread,
                     "Accepted spread LD around L0 (edges within L0 +- LD/2 are kept); default L0/2");
-    sub->add_option("--max-shape-change", args->max_shape_change,
+    sub->add_option("--max-shape-change", args->lengths.max_shape_change,
                     "Bound C_MAX on the distance to the input: a length, Nx, or a percentage of the bounding-box "
                     "diagonal")
         ->capture_default_str();

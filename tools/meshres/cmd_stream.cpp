@@ -22,7 +22,7 @@ struct BuildArgs
 {
     std::string input, output;
     unsigned levels = 4;
-    std::string resolution = "2x", spread, max_shape_change = "0.1%";
+    ResolutionArgs lengths;
     int quantize = 0;
     unsigned rounds = 5;
     bool quiet = false;
@@ -32,23 +32,18 @@ int run_build(const BuildArgs& a)
 {
     if (a.quantize != 0)
         throw InvalidArgument("--quantize: quantized streams are not implemented yet (lossless float32 only)");
-    const LengthArg l0_arg = LengthArg::parse(a.resolution, "--resolution", false);
-    const LengthArg c_arg = LengthArg::parse(a.max_shape_change, "--max-shape-change", true);
+    a.lengths.validate();
     if (a.levels < 1 || a.levels > 16)
         throw InvalidArgument("--levels must be between 1 and 16");
     const IndexedMesh input = load_mesh(a.input, a.quiet);
-    const EdgeLengthStats s0 = edge_length_stats(input);
-    const double diagonal = bbox_diagonal(input);
+    const ResolutionArgs::Lengths l0 = a.lengths.resolve(input);
     HierarchyOptions o;
-    o.resolution = l0_arg.resolve(s0.median, diagonal);
-    o.spread = a.spread.empty() ? 0.5 * o.resolution
-                                : LengthArg::parse(a.spread, "--spread", false).resolve(s0.median, diagonal);
-    o.max_shape_change = c_arg.resolve(s0.median, diagonal);
+    o.resolution = l0.resolution;
+    o.spread = l0.spread;
+    o.max_shape_change = l0.max_shape_change;
     o.max_levels = a.levels;
     o.measure_hausdorff = false;
     o.normalize.rounds = std::max(1u, a.rounds);
-    if (!(o.resolution > 0) || !(o.spread > 0))
-        throw InvalidArgument("--resolution and --spread must be positive");
     const Hierarchy h = build_hierarchy(input, o);
     const std::string bytes = stream::encode(h);
     write_text(a.output, bytes);
@@ -154,9 +149,10 @@ Command add_build(CLI::App& app)
     sub->add_option("input", args->input, "Input mesh")->required();
     sub->add_option("-o,--output", args->output, "Output stream (.mrs)")->required();
     sub->add_option("--levels", args->levels, "Hierarchy levels")->capture_default_str();
-    sub->add_option("--resolution", args->resolution, "L0 of level 0")->capture_default_str();
-    sub->add_option("--spread", args->spread, "LD of level 0; default L0/2");
-    sub->add_option("--max-shape-change", args->max_shape_change, "C_0, doubling per level")->capture_default_str();
+    sub->add_option("--resolution", args->lengths.resolution, "L0 of level 0")->capture_default_str();
+    sub->add_option("--spread", args->lengths.spread, "LD of level 0; default L0/2");
+    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0, doubling per level")
+        ->capture_default_str();
     sub->add_option("--quantize", args->quantize, "Position bits (not implemented yet)");
     sub->add_option("--rounds", args->rounds,
                     "Normalizer rounds per level: 1 = splits and collapses only (a much smaller stream), more = "
