@@ -112,14 +112,10 @@ void write_obj(std::ostream& os, const IndexedMesh& mesh)
     w.flush();
 }
 
-void write_off(std::ostream& os, const IndexedMesh& mesh)
+// Vertex lines "x y z" then face lines "3 a b c": the body shared by OFF
+// and ASCII PLY.
+void write_ascii_body(ChunkWriter& w, const IndexedMesh& mesh)
 {
-    ChunkWriter w(os);
-    w.text("OFF\n");
-    w.number(std::uint64_t{mesh.positions.size()});
-    w.text(" ");
-    w.number(std::uint64_t{mesh.triangles.size()});
-    w.text(" 0\n");
     for (const auto& p : mesh.positions) {
         w.number(p.x());
         w.text(" ");
@@ -137,6 +133,17 @@ void write_off(std::ostream& os, const IndexedMesh& mesh)
         w.number(std::uint64_t{t[2]});
         w.text("\n");
     }
+}
+
+void write_off(std::ostream& os, const IndexedMesh& mesh)
+{
+    ChunkWriter w(os);
+    w.text("OFF\n");
+    w.number(std::uint64_t{mesh.positions.size()});
+    w.text(" ");
+    w.number(std::uint64_t{mesh.triangles.size()});
+    w.text(" 0\n");
+    write_ascii_body(w, mesh);
     w.flush();
 }
 
@@ -150,23 +157,7 @@ void write_ply(std::ostream& os, const IndexedMesh& mesh, bool ascii)
     w.number(std::uint64_t{mesh.triangles.size()});
     w.text("\nproperty list uchar int vertex_indices\nend_header\n");
     if (ascii) {
-        for (const auto& p : mesh.positions) {
-            w.number(p.x());
-            w.text(" ");
-            w.number(p.y());
-            w.text(" ");
-            w.number(p.z());
-            w.text("\n");
-        }
-        for (const Triangle& t : mesh.triangles) {
-            w.text("3 ");
-            w.number(std::uint64_t{t[0]});
-            w.text(" ");
-            w.number(std::uint64_t{t[1]});
-            w.text(" ");
-            w.number(std::uint64_t{t[2]});
-            w.text("\n");
-        }
+        write_ascii_body(w, mesh);
     } else {
         for (const auto& p : mesh.positions) {
             w.f32_le(p.x());

@@ -124,6 +124,19 @@ struct ChunkResult
     std::size_t samples = 0;
 };
 
+// Per-thread results combined: the farthest point overall, summed weights and counts.
+ChunkResult merge_chunks(const std::vector<ChunkResult>& parts)
+{
+    ChunkResult total;
+    for (const ChunkResult& p : parts)
+    {
+        total.farthest.merge(p.farthest);
+        total.weighted_sum += p.weighted_sum;
+        total.samples += p.samples;
+    }
+    return total;
+}
+
 // Distances from a list of points (vertices or edge midpoints) of X.
 template <class PointAt>
 ChunkResult scan_points(std::size_t n, PointAt&& point_at, const Target& target, unsigned threads)
@@ -148,14 +161,7 @@ ChunkResult scan_points(std::size_t n, PointAt&& point_at, const Target& target,
         r.samples = end - begin;
         parts[chunk] = r;
     });
-    ChunkResult total;
-    for (const ChunkResult& p : parts)
-    {
-        total.farthest.merge(p.farthest);
-        total.weighted_sum += p.weighted_sum;
-        total.samples += p.samples;
-    }
-    return total;
+    return merge_chunks(parts);
 }
 
 // One round of `round_samples` stratified samples: face f gets
@@ -201,14 +207,7 @@ ChunkResult sample_round(const IndexedMesh& from, const std::vector<double>& are
         }
         parts[chunk] = r;
     });
-    ChunkResult total;
-    for (const ChunkResult& p : parts)
-    {
-        total.farthest.merge(p.farthest);
-        total.weighted_sum += p.weighted_sum;
-        total.samples += p.samples;
-    }
-    return total;
+    return merge_chunks(parts);
 }
 
 // Compass search for a larger distance in the parameter triangle of the
