@@ -40,14 +40,12 @@ TEST_SUITE("hierarchy")
             CHECK(l.bound <= l.max_shape_change);
             if (k > 0)
             {
-                // Each level coarsens the previous one. The paper's check, the
-                // median doubling within 10%, does not hold yet (measured
-                // ratios 1.75, 1.55, 1.49): the accumulated bound saturates
-                // C_k while the measured distance stays 5-9x below it. Open
-                // in issue 3; here we hold what is guaranteed.
+                // The paper's §4 check: the median doubles per level, within
+                // 10%. This needs C_k to grow as 4^k (HierarchyOptions).
                 const double ratio = l.edges.median / h.levels[k - 1].edges.median;
                 MESSAGE("  median ratio to level " << k - 1 << ": " << ratio);
-                CHECK(ratio > 1.2);
+                CHECK(ratio >= 1.8);
+                CHECK(ratio <= 2.2);
                 CHECK(l.faces < h.levels[k - 1].faces);
             }
             else

@@ -23,9 +23,14 @@ struct HierarchyOptions
     double resolution = 0;       ///< L0 of level 0; > 0
     double spread = 0;           ///< LD of level 0; > 0
     double max_shape_change = 0; ///< C_0; level k allows C_k = C_0 · growth^k
-    /// C_k grows with the resolution by default (×2 per level, like L): a
-    /// coarser level may deviate proportionally more.
-    double shape_change_growth = 2.0;
+    /// C_k grows with the square of the level's resolution by default
+    /// (×4 per level): a chord of length L across a surface of curvature κ
+    /// strays κL²/8 from it, so edges twice as long on the same curved
+    /// surface need four times the distance. With ×2 (linear) the curved
+    /// parts cannot coarsen and the median stops doubling: measured on a
+    /// 72k-triangle bumpy sphere, ratios 1.75, 1.55, 1.49 with ×2 against
+    /// 2.005, 1.997, 2.021 with ×4 (tools/bench/bench_hierarchy).
+    double shape_change_growth = 4.0;
     unsigned max_levels = 8;
     /// Stop after a level with fewer faces than this, or that could not
     /// coarsen its predecessor (no collapse applied): it is too small to go on.

@@ -94,7 +94,7 @@ Command add_hierarchy(CLI::App& app)
         ->capture_default_str();
     sub->add_option("--spread", args->lengths.spread, "LD of level 0; default L0/2");
     sub->add_option("--max-shape-change", args->lengths.max_shape_change,
-                    "C_0 (doubles per level): a length, Nx, or a percentage of the diagonal")
+                    "C_0 (level k allows 4^k·C_0): a length, Nx, or a percentage of the diagonal")
         ->capture_default_str();
     sub->add_flag("--json", args->json, "Print the summary as JSON");
     sub->add_flag("-q,--quiet", args->quiet, "No warnings on stderr");

@@ -151,7 +151,7 @@ Command add_build(CLI::App& app)
     sub->add_option("--levels", args->levels, "Hierarchy levels")->capture_default_str();
     sub->add_option("--resolution", args->lengths.resolution, "L0 of level 0")->capture_default_str();
     sub->add_option("--spread", args->lengths.spread, "LD of level 0; default L0/2");
-    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0, doubling per level")
+    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0; level k allows 4^k·C_0")
         ->capture_default_str();
     sub->add_option("--quantize", args->quantize, "Position bits (not implemented yet)");
     sub->add_option("--rounds", args->rounds,
