@@ -14,7 +14,10 @@ option(MESHRES_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(zstd REQUIRED)
 find_package(draco REQUIRED)
+# tinygltf is compiled into meshres_core (core/io/tinygltf_impl.cpp, with our
+# own defines); the package is found for its header only, its .so is not linked.
 find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_library(meshres_warnings INTERFACE)
 target_compile_options(meshres_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -36,9 +39,14 @@ add_library(meshres_core
   core/io/read_ply.cpp
   core/io/read_stl.cpp
   core/io/write_mesh.cpp
+  core/io/draco_io.cpp
+  core/io/gltf_read.cpp
+  core/io/gltf_write.cpp
+  core/io/tinygltf_impl.cpp
   core/repair.cpp
   # metrics
   core/geometry/bvh.cpp
+  core/geometry/vertex_normals.cpp
   core/metrics/edge_stats.cpp
   core/metrics/topology.cpp
   core/metrics/quality.cpp
@@ -51,10 +59,16 @@ add_library(meshres_core
   core/oplog/op_log.cpp
   # hierarchy
   core/hierarchy/hierarchy.cpp
+  # export
+  core/export/lod_export.cpp
 )
 target_include_directories(meshres_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(meshres_core PUBLIC cxx_std_20)
-target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE meshres_warnings)
+target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE draco::draco nlohmann_json::nlohmann_json meshres_warnings)
+get_target_property(MESHRES_TINYGLTF_INCLUDE TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(meshres_core SYSTEM PRIVATE ${MESHRES_TINYGLTF_INCLUDE})
+# tiny_gltf.h is third-party code: keep our warning flags off its implementation.
+set_source_files_properties(core/io/tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
 
 # ---- progressive stream --------------------------------------------------------
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
@@ -78,7 +92,6 @@ if(MESHRES_BUILD_TOOLS)
   target_link_libraries(meshres_generators PUBLIC meshres_core PRIVATE meshres_warnings)
 
   # ---- the CLI --------------------------------------------------------------
-  find_package(nlohmann_json 3 REQUIRED)
   add_executable(meshres
     tools/meshres/main.cpp
     tools/meshres/cli_util.cpp
@@ -87,6 +100,8 @@ if(MESHRES_BUILD_TOOLS)
     tools/meshres/cmd_sample.cpp
     tools/meshres/cmd_hierarchy.cpp
     tools/meshres/cmd_stream.cpp
+    tools/meshres/cmd_export.cpp
+    tools/meshres/stream_levels.cpp
   )
   target_link_libraries(meshres PRIVATE meshres_core meshres_stream meshres_generators CLI11::CLI11 nlohmann_json::nlohmann_json
                                         meshres_warnings)

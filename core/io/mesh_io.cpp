@@ -6,6 +6,8 @@
 #include "core/io/mesh_io.h"
 
 #include "core/error.h"
+#include "core/io/draco_io.h"
+#include "core/io/gltf_io.h"
 #include "core/io/readers.h"
 
 #include <algorithm>
@@ -126,11 +128,21 @@ std::optional<MeshFormat> format_from_extension(const std::filesystem::path& pat
         return MeshFormat::ply;
     if (ext == ".stl")
         return MeshFormat::stl;
+    if (ext == ".gltf")
+        return MeshFormat::gltf;
+    if (ext == ".glb")
+        return MeshFormat::glb;
+    if (ext == ".drc")
+        return MeshFormat::drc;
     return std::nullopt;
 }
 
-IndexedMesh read_mesh_from_memory(std::string_view data, MeshFormat format, const std::string& name,
-                                  const ReadOptions& options)
+bool is_writable(MeshFormat format) { return format != MeshFormat::stl; }
+
+namespace {
+
+IndexedMesh parse(std::string_view data, MeshFormat format, const std::string& name,
+                  const std::filesystem::path& base_dir, const ReadOptions& options)
 {
     if (data.empty())
         throw InputError(name, "file is empty");
@@ -140,10 +152,23 @@ IndexedMesh read_mesh_from_memory(std::string_view data, MeshFormat format, cons
     case MeshFormat::off: mesh = io_detail::read_off(data, name); break;
     case MeshFormat::ply: mesh = io_detail::read_ply(data, name); break;
     case MeshFormat::stl: mesh = io_detail::read_stl(data, name); break; // welds itself
+    case MeshFormat::gltf: mesh = read_gltf(data, false, name, base_dir, options); break;
+    case MeshFormat::glb: mesh = read_gltf(data, true, name, base_dir, options); break;
+    case MeshFormat::drc: mesh = decode_draco(data, name).mesh; break;
     }
     if (options.weld && format != MeshFormat::stl)
         weld_exact(mesh);
     return mesh;
+}
+
+constexpr const char* kExpected = "(expected .obj, .off, .ply, .stl, .gltf, .glb or .drc)";
+
+} // namespace
+
+IndexedMesh read_mesh_from_memory(std::string_view data, MeshFormat format, const std::string& name,
+                                  const ReadOptions& options)
+{
+    return parse(data, format, name, {}, options);
 }
 
 IndexedMesh read_mesh(const std::filesystem::path& path, const ReadOptions& options)
@@ -153,12 +178,15 @@ IndexedMesh read_mesh(const std::filesystem::path& path, const ReadOptions& opti
     if (!format) {
         const std::string ext = path.extension().string();
         if (ext.empty())
-            throw InputError(name, "has no file extension (expected .obj, .off, .ply or .stl)");
-        throw InputError(name, "unknown mesh file extension " + io_detail::quote(ext) +
-                                   " (expected .obj, .off, .ply or .stl)");
+            throw InputError(name, std::string("has no file extension ") + kExpected);
+        throw InputError(name, "unknown mesh file extension " + io_detail::quote(ext) + " " + kExpected);
     }
     const std::string data = load_file(path, options);
-    return read_mesh_from_memory(data, *format, name, options);
+    // External glTF buffers live next to the file.
+    std::filesystem::path base = path.parent_path();
+    if (base.empty())
+        base = ".";
+    return parse(data, *format, name, base, options);
 }
 
 void weld_exact(IndexedMesh& mesh)

@@ -3,7 +3,10 @@
 // never replaces an existing file; output goes through write_file_atomically.
 
 #include "core/error.h"
+#include "core/geometry/vertex_normals.h"
 #include "core/io/atomic_file.h"
+#include "core/io/draco_io.h"
+#include "core/io/gltf_io.h"
 #include "core/io/mesh_io.h"
 
 #include <bit>
@@ -181,10 +184,10 @@ void write_ply(std::ostream& os, const IndexedMesh& mesh, bool ascii)
 void write_mesh(const std::filesystem::path& path, const IndexedMesh& mesh, const WriteOptions& options)
 {
     const auto format = format_from_extension(path);
-    if (!format || *format == MeshFormat::stl) {
+    if (!format || !is_writable(*format)) {
         const std::string ext = path.extension().string();
         throw InvalidArgument("write_mesh: cannot write " + path.string() + ": unsupported extension '" + ext +
-                              "' (expected .obj, .off or .ply)");
+                              "' (expected .obj, .off, .ply, .gltf, .glb or .drc)");
     }
     switch (*format) {
     case MeshFormat::obj:
@@ -200,6 +203,24 @@ void write_mesh(const std::filesystem::path& path, const IndexedMesh& mesh, cons
         validate(mesh, std::uint64_t{std::numeric_limits<std::int32_t>::max()} + 1, "PLY");
         write_file_atomically(path, [&](std::ostream& os) { write_ply(os, mesh, options.ply_ascii); });
         break;
+    case MeshFormat::gltf:
+    case MeshFormat::glb: {
+        GltfExportOptions o;
+        o.normals = options.normals;
+        o.draco = options.gltf_draco;
+        o.quantize = options.gltf_quantize;
+        o.draco_options = options.draco;
+        GltfDocument doc;
+        doc.meshes.push_back({&mesh, path.stem().string(), {}});
+        write_gltf(path, doc, o);
+        break;
+    }
+    case MeshFormat::drc: {
+        validate(mesh, std::numeric_limits<std::int32_t>::max(), "Draco");
+        const auto normals = options.normals ? area_weighted_normals(mesh) : std::vector<Eigen::Vector3f>{};
+        write_file_atomically(path, encode_draco(mesh, normals, options.draco).bytes);
+        break;
+    }
     case MeshFormat::stl: break;
     }
 }

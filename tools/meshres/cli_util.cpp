@@ -104,8 +104,9 @@ IndexedMesh load_mesh(const std::string& path, bool quiet)
 
 void check_mesh_output_path(const std::string& path)
 {
-    if (!format_from_extension(path))
-        throw InvalidArgument(path + ": unsupported output format (use .obj, .ply or .off)");
+    const auto format = format_from_extension(path);
+    if (!format || !is_writable(*format))
+        throw InvalidArgument(path + ": unsupported output format (use .obj, .ply, .off, .glb, .gltf or .drc)");
     if (std::filesystem::is_directory(path))
         throw InvalidArgument(path + ": is a directory");
 }

@@ -18,5 +18,6 @@ Command add_hierarchy(CLI::App& app);
 Command add_build(CLI::App& app);
 Command add_info(CLI::App& app);
 Command add_extract(CLI::App& app);
+Command add_export(CLI::App& app);
 
 } // namespace meshres::cli

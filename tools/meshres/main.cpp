@@ -17,7 +17,7 @@ int main(int argc, char** argv)
     std::map<const CLI::App*, meshres::cli::Command> commands;
     for (auto add : {meshres::cli::add_normalize, meshres::cli::add_stats, meshres::cli::add_sample,
                      meshres::cli::add_hierarchy, meshres::cli::add_build, meshres::cli::add_info,
-                     meshres::cli::add_extract})
+                     meshres::cli::add_extract, meshres::cli::add_export})
     {
         auto cmd = add(app);
         commands[app.get_subcommands({}).back()] = cmd;

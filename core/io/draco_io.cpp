@@ -1,0 +1,187 @@
+// Copyright meshres developers. MIT licence.
+// IndexedMesh <-> draco::Mesh through Draco's own encoder and decoder.
+
+#include "core/io/draco_io.h"
+
+#include "core/error.h"
+
+#include <draco/compression/decode.h>
+#include <draco/compression/encode.h>
+#include <draco/core/decoder_buffer.h>
+#include <draco/core/encoder_buffer.h>
+#include <draco/mesh/mesh.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace meshres {
+
+namespace {
+
+void check_options(const DracoOptions& o)
+{
+    if (o.position_bits < 1 || o.position_bits > 30)
+        throw InvalidArgument("Draco position quantization must be 1..30 bits, not " +
+                              std::to_string(o.position_bits));
+    if (o.normal_bits < 1 || o.normal_bits > 30)
+        throw InvalidArgument("Draco normal quantization must be 1..30 bits, not " + std::to_string(o.normal_bits));
+    if (o.compression_level < 0 || o.compression_level > 10)
+        throw InvalidArgument("Draco compression level must be 0..10, not " + std::to_string(o.compression_level));
+}
+
+/// Adds a float attribute with one value per point (identity mapping).
+int add_float3(draco::Mesh& dm, draco::GeometryAttribute::Type type, std::span<const Eigen::Vector3f> values)
+{
+    draco::GeometryAttribute ga;
+    ga.Init(type, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
+    const int id = dm.AddAttribute(ga, true, static_cast<std::uint32_t>(values.size()));
+    draco::PointAttribute* pa = dm.attribute(id);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        const std::array<float, 3> v{values[i].x(), values[i].y(), values[i].z()};
+        pa->SetAttributeValue(draco::AttributeValueIndex(static_cast<std::uint32_t>(i)), v.data());
+    }
+    pa->set_unique_id(static_cast<std::uint32_t>(id));
+    return id;
+}
+
+} // namespace
+
+DracoEncoded encode_draco(const IndexedMesh& mesh, std::span<const Eigen::Vector3f> normals, const DracoOptions& options)
+{
+    check_options(options);
+    const std::size_t n = mesh.n_vertices();
+    if (mesh.triangles.empty())
+        throw InvalidArgument("encode_draco: the mesh has no triangles");
+    if (n > std::numeric_limits<std::int32_t>::max())
+        throw InvalidArgument("encode_draco: too many vertices for Draco");
+    if (!normals.empty() && normals.size() != n)
+        throw InvalidArgument("encode_draco: " + std::to_string(normals.size()) + " normals for " + std::to_string(n) +
+                              " vertices");
+    for (std::size_t i = 0; i < n; ++i)
+        if (!mesh.positions[i].allFinite())
+            throw InvalidArgument("encode_draco: vertex " + std::to_string(i) + " has a non-finite position");
+
+    draco::Mesh dm;
+    dm.set_num_points(static_cast<std::uint32_t>(n));
+    DracoEncoded out;
+    out.position_id = add_float3(dm, draco::GeometryAttribute::POSITION, mesh.positions);
+    if (!normals.empty())
+        out.normal_id = add_float3(dm, draco::GeometryAttribute::NORMAL, normals);
+    dm.SetNumFaces(mesh.triangles.size());
+    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+        draco::Mesh::Face face;
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = mesh.triangles[f][static_cast<std::size_t>(k)];
+            if (v >= n)
+                throw InvalidArgument("encode_draco: triangle " + std::to_string(f) + " references vertex " +
+                                      std::to_string(v) + " but the mesh has " + std::to_string(n) + " vertices");
+            face[k] = draco::PointIndex(v);
+        }
+        dm.SetFace(draco::FaceIndex(static_cast<std::uint32_t>(f)), face);
+    }
+
+    draco::Encoder encoder;
+    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
+    encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
+    const int speed = 10 - options.compression_level;
+    encoder.SetSpeedOptions(speed, speed);
+    draco::EncoderBuffer buffer;
+    const draco::Status status = encoder.EncodeMeshToBuffer(dm, &buffer);
+    if (!status.ok())
+        throw OutputError(std::string("Draco encoder failed: ") + status.error_msg());
+    out.bytes.assign(buffer.data(), buffer.size());
+    return out;
+}
+
+double draco_quantization_step(const IndexedMesh& mesh, int bits)
+{
+    if (bits < 1 || bits > 30)
+        throw InvalidArgument("draco_quantization_step: bits must be 1..30");
+    if (mesh.positions.empty())
+        return 0;
+    Eigen::Vector3f lo = mesh.positions.front(), hi = lo;
+    for (const auto& p : mesh.positions) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    const double extent = (hi - lo).cast<double>().maxCoeff();
+    return extent / double((std::uint64_t{1} << bits) - 1);
+}
+
+DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int position_unique_id,
+                          int normal_unique_id)
+{
+    // Draco's header is the 5 bytes "DRACO", then versions, encoder type and
+    // method; refuse anything else before handing bytes to the decoder.
+    if (bytes.size() < 5 || bytes.substr(0, 5) != "DRACO")
+        throw InputError(name, "not a Draco file (no 'DRACO' signature)");
+    draco::DecoderBuffer buffer;
+    buffer.Init(bytes.data(), bytes.size());
+    auto type = draco::Decoder::GetEncodedGeometryType(&buffer);
+    if (!type.ok())
+        throw InputError(name, std::string("invalid Draco data: ") + type.status().error_msg());
+    if (type.value() != draco::TRIANGULAR_MESH)
+        throw InputError(name, "the Draco data is a point cloud, not a triangle mesh");
+    buffer.Init(bytes.data(), bytes.size());
+    draco::Decoder decoder;
+    auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+    if (!decoded.ok())
+        throw InputError(name, std::string("cannot decode the Draco mesh: ") + decoded.status().error_msg());
+    const std::unique_ptr<draco::Mesh> dm = std::move(decoded).value();
+    if (!dm)
+        throw InputError(name, "cannot decode the Draco mesh");
+
+    auto find = [&](int unique_id, draco::GeometryAttribute::Type type) -> const draco::PointAttribute* {
+        if (unique_id >= 0)
+            return dm->GetAttributeByUniqueId(static_cast<std::uint32_t>(unique_id));
+        return dm->GetNamedAttribute(type);
+    };
+    const draco::PointAttribute* pos = find(position_unique_id, draco::GeometryAttribute::POSITION);
+    if (!pos)
+        throw InputError(name, position_unique_id >= 0
+                                   ? "the Draco mesh has no attribute with unique id " +
+                                         std::to_string(position_unique_id) + " for POSITION"
+                                   : std::string("the Draco mesh has no POSITION attribute"));
+    if (pos->num_components() < 3)
+        throw InputError(name, "the Draco POSITION attribute has fewer than 3 components");
+    const std::uint32_t n = dm->num_points();
+    if (dm->num_faces() == 0)
+        throw InputError(name, "no triangles");
+
+    DracoDecoded out;
+    out.mesh.positions.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        std::array<float, 3> v{};
+        if (!pos->ConvertValue<float, 3>(pos->mapped_index(draco::PointIndex(i)), v.data()))
+            throw InputError(name, "cannot read Draco position " + std::to_string(i));
+        if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+            throw InputError(name, "Draco position " + std::to_string(i) + " is not finite");
+        out.mesh.positions[i] = Eigen::Vector3f(v[0], v[1], v[2]);
+    }
+    if (const draco::PointAttribute* nrm = find(normal_unique_id, draco::GeometryAttribute::NORMAL);
+        nrm && nrm->num_components() >= 3 && (normal_unique_id >= 0 || position_unique_id < 0)) {
+        out.normals.resize(n);
+        for (std::uint32_t i = 0; i < n; ++i) {
+            std::array<float, 3> v{};
+            if (!nrm->ConvertValue<float, 3>(nrm->mapped_index(draco::PointIndex(i)), v.data()))
+                throw InputError(name, "cannot read Draco normal " + std::to_string(i));
+            out.normals[i] = Eigen::Vector3f(v[0], v[1], v[2]);
+        }
+    }
+    out.mesh.triangles.resize(dm->num_faces());
+    for (std::uint32_t f = 0; f < dm->num_faces(); ++f) {
+        const draco::Mesh::Face& face = dm->face(draco::FaceIndex(f));
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = face[k].value();
+            if (v >= n)
+                throw InputError(name, "Draco face " + std::to_string(f) + " references point " + std::to_string(v) +
+                                           " but there are " + std::to_string(n));
+            out.mesh.triangles[f][static_cast<std::size_t>(k)] = v;
+        }
+    }
+    return out;
+}
+
+} // namespace meshres

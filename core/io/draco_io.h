@@ -1,0 +1,75 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// Draco meshes (.drc, and the payload of glTF's KHR_draco_mesh_compression),
+/// encoded and decoded by Google's Draco library (Debian libdraco-dev). We
+/// never hand-write the codec; this file only maps between `IndexedMesh` and
+/// `draco::Mesh` and checks what the decoder returns.
+
+#include "core/indexed_mesh.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace meshres {
+
+/// Encoder settings, as draco_encoder's -qp / -qn / -cl.
+struct DracoOptions
+{
+    /// Position quantization bits, 1..30 (Draco quantizes each coordinate on a
+    /// grid of 2^bits - 1 steps over the largest extent of the bounding box).
+    int position_bits = 14;
+    /// Normal quantization bits (octahedral), 1..30.
+    int normal_bits = 10;
+    /// 0 (fastest) .. 10 (smallest); Draco's speed options are 10 - level.
+    int compression_level = 7;
+};
+
+/// What `encode_draco` produced.
+struct DracoEncoded
+{
+    std::string bytes;
+    int position_id = -1; ///< unique id of the POSITION attribute
+    int normal_id = -1;   ///< unique id of the NORMAL attribute, -1 without normals
+};
+
+/// Encodes a triangle mesh, with per-vertex normals when `normals` is not
+/// empty. Deterministic.
+/// \throws InvalidArgument  no triangles, an index out of range, a non-finite
+///                          position, `normals` neither empty nor one per
+///                          vertex, or options out of range.
+/// \throws OutputError      Draco refused to encode (its message is included).
+DracoEncoded encode_draco(const IndexedMesh& mesh, std::span<const Eigen::Vector3f> normals,
+                          const DracoOptions& options = {});
+
+/// The largest distance between grid points Draco quantizes positions to,
+/// for `bits` over the bounding box of `mesh`: max extent / (2^bits - 1).
+/// Every decoded coordinate is within half of it of the original.
+/// \throws InvalidArgument for bits outside 1..30.
+double draco_quantization_step(const IndexedMesh& mesh, int bits);
+
+/// A decoded Draco mesh. `normals` is empty when the payload has none.
+struct DracoDecoded
+{
+    IndexedMesh mesh;
+    std::vector<Eigen::Vector3f> normals;
+};
+
+/// Decodes a Draco mesh. `position_unique_id` selects the position attribute
+/// by unique id (as KHR_draco_mesh_compression does); -1 takes the first
+/// POSITION attribute. `name` appears in error messages.
+/// The result has at least one triangle, every index in range and finite
+/// positions.
+/// \throws InputError  not a Draco mesh (garbage, a point cloud, truncated,
+///                     an unsupported version), no such position attribute,
+///                     fewer than 3 components, indices out of range,
+///                     non-finite values or no triangles.
+DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int position_unique_id = -1,
+                          int normal_unique_id = -1);
+
+} // namespace meshres
