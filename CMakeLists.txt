@@ -146,11 +146,14 @@ if(MESHRES_BUILD_TESTS)
     tests/test_op_log.cpp
     tests/test_hierarchy.cpp
     tests/test_stream.cpp
+    tests/test_export.cpp
   )
-  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest meshres_warnings)
+  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest
+                                              nlohmann_json::nlohmann_json meshres_warnings)
   target_compile_definitions(meshres_tests PRIVATE
     MESHRES_SHARED_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
     MESHRES_SAMPLES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/samples"
+    MESHRES_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     MESHRES_CLI_PATH="$<TARGET_FILE:meshres>")
   add_test(NAME meshres_tests COMMAND meshres_tests)
 endif()
