@@ -176,7 +176,7 @@ Command add_extract(CLI::App& app)
     auto args = std::make_shared<ExtractArgs>();
     CLI::App* sub = app.add_subcommand("extract", "Decode a stream to a mesh (a level, or the input)");
     sub->add_option("input", args->input, "Stream (.mrs)")->required();
-    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off)")->required();
+    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off .glb .gltf .drc)")->required();
     sub->add_option("--level", args->level, "Level to extract (default: the finest state, the input)");
     sub->add_flag("--allow-partial", args->allow_partial, "Write the finest complete state of a truncated stream");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
