@@ -254,7 +254,6 @@ TEST_SUITE("export")
         CHECK(cli("export " + in + " --levels 7", e).code != 0);
         CHECK(cli("export " + in + " --levels 1,x", e).code != 0);
         CHECK(cli("export " + in + " --format fbx", e).code != 0);
-        CHECK(cli("export " + in + " --draco --quantize", e).code != 0);
         CHECK(cli("export " + in + " --draco-position-bits 0", e).code != 0);
         CHECK(cli("export " + fandisk_stream().string() + " --out-dir " + (e / "nope").string(), e).code != 0);
         const fs::path bad = e / "bad.mrs";
@@ -283,6 +282,7 @@ TEST_SUITE("export")
         const fs::path plain = export_to("rt_plain", "--format glb,gltf,drc");
         const fs::path draco = export_to("rt_draco", "--draco --draco-position-bits 12");
         const fs::path quant = export_to("rt_quant", "--quantize --format glb,gltf");
+        const fs::path dquant = export_to("rt_dquant", "--quantize --draco");
         for (unsigned k = 0; k < 3; ++k) {
             CAPTURE(k);
             const IndexedMesh level = level_mesh(k);
@@ -299,6 +299,7 @@ TEST_SUITE("export")
                 {draco / (name + ".glb"), draco_quantization_step(level, 12)},
                 {quant / (name + ".glb"), gltf_quantization_step(level)},
                 {quant / (name + ".gltf"), gltf_quantization_step(level)},
+                {dquant / (name + ".glb"), gltf_quantization_step(level)},
             };
             for (const Case& c : cases) {
                 CAPTURE(c.file);
@@ -350,6 +351,7 @@ TEST_SUITE("export")
         const Variant variants[] = {{"v_plain", "--format glb,gltf"},
                                     {"v_draco", "--format glb,gltf --draco"},
                                     {"v_quant", "--format glb,gltf --quantize"},
+                                    {"v_draco_quant", "--format glb,gltf --draco --quantize"},
                                     {"v_nonormals", "--format glb --no-normals"}};
         for (const Variant& v : variants) {
             CAPTURE(v.tag);
@@ -382,11 +384,11 @@ TEST_SUITE("export")
                     const bool lod_node = code == "UNUSED_OBJECT" &&
                                           rep["file"].get<std::string>().find("lods.glb") != std::string::npos &&
                                           issue[2].get<std::string>().rfind("/nodes/", 0) == 0;
-                    const bool draco_view = code == "UNUSED_OBJECT" && std::string(v.tag) == "v_draco" &&
+                    const bool draco_view = code == "UNUSED_OBJECT" && std::string(v.tag).rfind("v_draco", 0) == 0 &&
                                             issue[2].get<std::string>().rfind("/bufferViews/", 0) == 0;
                     CHECK_MESSAGE((unknown_ext || lod_node || draco_view), code << " " << msg);
                 }
-                if (std::string(v.tag) != "v_draco" &&
+                if (std::string(v.tag).rfind("v_draco", 0) != 0 &&
                     rep["file"].get<std::string>().find("lods.glb") == std::string::npos)
                     CHECK(rep["numInfos"] == 0);
             }
@@ -403,16 +405,17 @@ TEST_SUITE("export")
         const fs::path plain = export_to("three_plain", "");
         const fs::path draco = export_to("three_draco", "--draco");
         const fs::path quant = export_to("three_quant", "--quantize");
+        const fs::path dquant = export_to("three_dquant", "--quantize --draco");
         const Run r = shell("node " + (js_dir() / "check_three.mjs").string() + " " + (plain / "lods.glb").string() +
                                 " " + (draco / "lods.glb").string() + " " + (quant / "lods.glb").string() + " " +
-                                (draco / "level_1.glb").string(),
+                                (dquant / "lods.glb").string() + " " + (draco / "level_1.glb").string(),
                             plain);
         INFO(r.out);
         INFO(r.err);
         REQUIRE(r.code == 0);
         const auto reports = json_lines(r.out);
-        REQUIRE(reports.size() == 4);
-        for (std::size_t i = 0; i < 3; ++i) {
+        REQUIRE(reports.size() == 5);
+        for (std::size_t i = 0; i < 4; ++i) {
             const auto& rep = reports[i];
             CAPTURE(rep.dump());
             CHECK(rep["sceneTriangles"] == levels.at(0).faces);
@@ -430,7 +433,7 @@ TEST_SUITE("export")
                     CHECK(rep["lod"][k]["distance"].get<double>() > rep["lod"][k - 1]["distance"].get<double>());
             }
         }
-        CHECK(reports[3]["sceneTriangles"] == levels.at(1).faces);
+        CHECK(reports[4]["sceneTriangles"] == levels.at(1).faces);
         MESSAGE("three.js r" << reports[0]["three"].get<std::string>() << ": lods.glb triangles per level "
                              << reports[1]["meshes"].dump());
     }

@@ -71,9 +71,6 @@ std::vector<ExportedFile> export_levels(const std::filesystem::path& dir, std::s
         if (i > 0 && levels[i].level <= levels[i - 1].level)
             throw InvalidArgument("export_levels: levels must be given finest first (increasing level numbers)");
     }
-    if (options.draco && options.quantize)
-        throw InvalidArgument("--draco and --quantize cannot be combined: Draco quantizes positions itself "
-                              "(set its bits with --draco-position-bits)");
 
     GltfExportOptions g;
     g.normals = options.normals;

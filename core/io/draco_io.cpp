@@ -46,7 +46,71 @@ int add_float3(draco::Mesh& dm, draco::GeometryAttribute::Type type, std::span<c
     return id;
 }
 
+/// Adds an int16 attribute with one value per point (identity mapping).
+int add_int16x3(draco::Mesh& dm, draco::GeometryAttribute::Type type, std::span<const std::array<std::int16_t, 3>> values)
+{
+    draco::GeometryAttribute ga;
+    ga.Init(type, nullptr, 3, draco::DT_INT16, false, sizeof(std::int16_t) * 3, 0);
+    const int id = dm.AddAttribute(ga, true, static_cast<std::uint32_t>(values.size()));
+    draco::PointAttribute* pa = dm.attribute(id);
+    for (std::size_t i = 0; i < values.size(); ++i)
+        pa->SetAttributeValue(draco::AttributeValueIndex(static_cast<std::uint32_t>(i)), values[i].data());
+    pa->set_unique_id(static_cast<std::uint32_t>(id));
+    return id;
+}
+
+void set_faces(draco::Mesh& dm, std::span<const Triangle> triangles, std::size_t n, const char* who)
+{
+    dm.SetNumFaces(triangles.size());
+    for (std::size_t f = 0; f < triangles.size(); ++f) {
+        draco::Mesh::Face face;
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = triangles[f][static_cast<std::size_t>(k)];
+            if (v >= n)
+                throw InvalidArgument(std::string(who) + ": triangle " + std::to_string(f) + " references vertex " +
+                                      std::to_string(v) + " but the mesh has " + std::to_string(n) + " vertices");
+            face[k] = draco::PointIndex(v);
+        }
+        dm.SetFace(draco::FaceIndex(static_cast<std::uint32_t>(f)), face);
+    }
+}
+
+std::string run_encoder(draco::Encoder& encoder, const draco::Mesh& dm)
+{
+    draco::EncoderBuffer buffer;
+    const draco::Status status = encoder.EncodeMeshToBuffer(dm, &buffer);
+    if (!status.ok())
+        throw OutputError(std::string("Draco encoder failed: ") + status.error_msg());
+    return std::string(buffer.data(), buffer.size());
+}
+
 } // namespace
+
+DracoEncoded encode_draco_int16(std::span<const std::array<std::int16_t, 3>> positions,
+                                std::span<const std::array<std::int16_t, 3>> normals,
+                                std::span<const Triangle> triangles, int compression_level)
+{
+    if (compression_level < 0 || compression_level > 10)
+        throw InvalidArgument("Draco compression level must be 0..10, not " + std::to_string(compression_level));
+    if (triangles.empty())
+        throw InvalidArgument("encode_draco_int16: no triangles");
+    if (!normals.empty() && normals.size() != positions.size())
+        throw InvalidArgument("encode_draco_int16: normals must be one per position");
+    if (positions.size() > std::numeric_limits<std::int32_t>::max())
+        throw InvalidArgument("encode_draco_int16: too many vertices for Draco");
+    draco::Mesh dm;
+    dm.set_num_points(static_cast<std::uint32_t>(positions.size()));
+    DracoEncoded out;
+    out.position_id = add_int16x3(dm, draco::GeometryAttribute::POSITION, positions);
+    if (!normals.empty())
+        out.normal_id = add_int16x3(dm, draco::GeometryAttribute::GENERIC, normals);
+    set_faces(dm, triangles, positions.size(), "encode_draco_int16");
+    draco::Encoder encoder;
+    const int speed = 10 - compression_level;
+    encoder.SetSpeedOptions(speed, speed);
+    out.bytes = run_encoder(encoder, dm);
+    return out;
+}
 
 DracoEncoded encode_draco(const IndexedMesh& mesh, std::span<const Eigen::Vector3f> normals, const DracoOptions& options)
 {
@@ -69,29 +133,14 @@ DracoEncoded encode_draco(const IndexedMesh& mesh, std::span<const Eigen::Vector
     out.position_id = add_float3(dm, draco::GeometryAttribute::POSITION, mesh.positions);
     if (!normals.empty())
         out.normal_id = add_float3(dm, draco::GeometryAttribute::NORMAL, normals);
-    dm.SetNumFaces(mesh.triangles.size());
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-        draco::Mesh::Face face;
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t v = mesh.triangles[f][static_cast<std::size_t>(k)];
-            if (v >= n)
-                throw InvalidArgument("encode_draco: triangle " + std::to_string(f) + " references vertex " +
-                                      std::to_string(v) + " but the mesh has " + std::to_string(n) + " vertices");
-            face[k] = draco::PointIndex(v);
-        }
-        dm.SetFace(draco::FaceIndex(static_cast<std::uint32_t>(f)), face);
-    }
+    set_faces(dm, mesh.triangles, n, "encode_draco");
 
     draco::Encoder encoder;
     encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.position_bits);
     encoder.SetAttributeQuantization(draco::GeometryAttribute::NORMAL, options.normal_bits);
     const int speed = 10 - options.compression_level;
     encoder.SetSpeedOptions(speed, speed);
-    draco::EncoderBuffer buffer;
-    const draco::Status status = encoder.EncodeMeshToBuffer(dm, &buffer);
-    if (!status.ok())
-        throw OutputError(std::string("Draco encoder failed: ") + status.error_msg());
-    out.bytes.assign(buffer.data(), buffer.size());
+    out.bytes = run_encoder(encoder, dm);
     return out;
 }
 
@@ -154,7 +203,8 @@ DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int p
     out.mesh.positions.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) {
         std::array<float, 3> v{};
-        if (!pos->ConvertValue<float, 3>(pos->mapped_index(draco::PointIndex(i)), v.data()))
+        const draco::AttributeValueIndex avi = pos->mapped_index(draco::PointIndex(i));
+        if (avi.value() >= pos->size() || !pos->ConvertValue<float, 3>(avi, v.data()))
             throw InputError(name, "cannot read Draco position " + std::to_string(i));
         if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
             throw InputError(name, "Draco position " + std::to_string(i) + " is not finite");
@@ -165,7 +215,8 @@ DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int p
         out.normals.resize(n);
         for (std::uint32_t i = 0; i < n; ++i) {
             std::array<float, 3> v{};
-            if (!nrm->ConvertValue<float, 3>(nrm->mapped_index(draco::PointIndex(i)), v.data()))
+            const draco::AttributeValueIndex avi = nrm->mapped_index(draco::PointIndex(i));
+            if (avi.value() >= nrm->size() || !nrm->ConvertValue<float, 3>(avi, v.data()))
                 throw InputError(name, "cannot read Draco normal " + std::to_string(i));
             out.normals[i] = Eigen::Vector3f(v[0], v[1], v[2]);
         }

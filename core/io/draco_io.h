@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -46,6 +47,18 @@ struct DracoEncoded
 /// \throws OutputError      Draco refused to encode (its message is included).
 DracoEncoded encode_draco(const IndexedMesh& mesh, std::span<const Eigen::Vector3f> normals,
                           const DracoOptions& options = {});
+
+/// Lossless Draco encoding of integer positions and normals, for
+/// KHR_mesh_quantization data inside KHR_draco_mesh_compression: Draco's own
+/// quantization is not applied (the values already are on a grid), only its
+/// prediction and entropy coding at `compression_level`. POSITION is a
+/// POSITION attribute, normals (optional) a GENERIC one; both int16, 3 components.
+/// \throws InvalidArgument  no triangles, an index out of range, `normals`
+///                          neither empty nor one per position, a bad level.
+/// \throws OutputError      Draco refused to encode.
+DracoEncoded encode_draco_int16(std::span<const std::array<std::int16_t, 3>> positions,
+                                std::span<const std::array<std::int16_t, 3>> normals,
+                                std::span<const Triangle> triangles, int compression_level);
 
 /// The largest distance between grid points Draco quantizes positions to,
 /// for `bits` over the bounding box of `mesh`: max extent / (2^bits - 1).

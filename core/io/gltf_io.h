@@ -61,8 +61,9 @@ struct GltfExportOptions
     bool draco = false;
     /// KHR_mesh_quantization (required by the file): positions as int16 on a
     /// grid of max extent / 65534 (the node's translation and scale map them
-    /// back), normals as normalized int16. Not combinable with `draco` (Draco
-    /// quantizes by itself).
+    /// back), normals as normalized int16. With `draco` too, these integers
+    /// are the Draco payload, coded losslessly (Draco's own position bits are
+    /// then not used).
     bool quantize = false;
     DracoOptions draco_options;
 };
@@ -97,8 +98,8 @@ struct GltfBytes
 
 /// Encodes `doc`. Deterministic: same input, same bytes.
 /// \throws InvalidArgument  no meshes, a null or empty mesh, an index out of
-///                          range, a non-finite position, draco together with
-///                          quantize, more than 2^32 - 1 bytes, or bad lod data.
+///                          range, a non-finite position, more than 2^32 - 1
+///                          bytes, or bad lod data.
 /// \throws OutputError      Draco refused to encode.
 GltfBytes encode_gltf(const GltfDocument& doc, const GltfExportOptions& options, const std::string& bin_uri = "");
 

@@ -174,6 +174,38 @@ struct Encoder
                                  {"type", "SCALAR"}});
     }
 
+    /// KHR_mesh_quantization values losslessly in a KHR_draco_mesh_compression payload.
+    json quantized_draco_primitive(const std::vector<std::array<std::int16_t, 3>>& qp,
+                                   const std::vector<std::array<std::int16_t, 3>>& qn, const std::vector<Triangle>& tris)
+    {
+        const DracoEncoded enc = encode_draco_int16(qp, qn, tris, options.draco_options.compression_level);
+        const DracoDecoded dec = decode_draco(enc.bytes, "Draco payload", enc.position_id, enc.normal_id);
+        const auto [lo, hi] = bounds(dec.mesh.positions); // integral values
+        const int view = bin.add(views, enc.bytes.data(), enc.bytes.size(), 0);
+        auto ints = [](const Eigen::Vector3f& v) {
+            return json::array({std::lround(v.x()), std::lround(v.y()), std::lround(v.z())});
+        };
+        json attributes, draco_attributes{{"POSITION", enc.position_id}};
+        attributes["POSITION"] = add_accessor(json{{"componentType", kShort},
+                                                   {"count", dec.mesh.n_vertices()},
+                                                   {"type", "VEC3"},
+                                                   {"max", ints(hi)},
+                                                   {"min", ints(lo)}});
+        if (!qn.empty()) {
+            attributes["NORMAL"] = add_accessor(json{{"componentType", kShort},
+                                                     {"normalized", true},
+                                                     {"count", dec.mesh.n_vertices()},
+                                                     {"type", "VEC3"}});
+            draco_attributes["NORMAL"] = enc.normal_id;
+        }
+        json prim;
+        prim["attributes"] = attributes;
+        prim["indices"] = add_accessor(index_accessor(dec.mesh.n_faces() * 3, dec.mesh.n_vertices()));
+        prim["extensions"] =
+            json{{"KHR_draco_mesh_compression", json{{"bufferView", view}, {"attributes", draco_attributes}}}};
+        return prim;
+    }
+
     /// The primitive for `mesh`; fills `node` with a dequantizing transform when quantizing.
     json primitive(const IndexedMesh& mesh, json& node)
     {
@@ -181,7 +213,7 @@ struct Encoder
             options.normals ? area_weighted_normals(mesh) : std::vector<Eigen::Vector3f>{};
         json prim;
         json attributes;
-        if (options.draco) {
+        if (options.draco && !options.quantize) {
             const DracoEncoded enc = encode_draco(mesh, normals, options.draco_options);
             // Decode our own payload: the accessors must describe what a client gets back.
             const DracoDecoded dec = decode_draco(enc.bytes, "Draco payload", enc.position_id, enc.normal_id);
@@ -207,15 +239,24 @@ struct Encoder
         const std::size_t n = mesh.n_vertices();
         if (options.quantize) {
             const Grid g = quantization_grid(mesh);
+            std::vector<std::array<std::int16_t, 3>> qp(n), qn;
+            for (std::size_t i = 0; i < n; ++i)
+                for (int k = 0; k < 3; ++k)
+                    qp[i][std::size_t(k)] = quantize_coordinate(mesh.positions[i][k], g.translation[k], g.scale);
+            for (const auto& v : normals)
+                qn.push_back(quantize_normal(v));
+            node["translation"] = vec3(g.translation);
+            node["scale"] = json::array({double(g.scale), double(g.scale), double(g.scale)});
+            if (options.draco)
+                return quantized_draco_primitive(qp, qn, mesh.triangles);
+            std::array<std::int16_t, 3> lo{32767, 32767, 32767}, hi{-32767, -32767, -32767};
             std::string data;
             data.reserve(n * 8);
-            std::array<std::int16_t, 3> lo{32767, 32767, 32767}, hi{-32767, -32767, -32767};
-            for (const auto& p : mesh.positions) {
-                for (int k = 0; k < 3; ++k) {
-                    const std::int16_t q = quantize_coordinate(p[k], g.translation[k], g.scale);
-                    lo[std::size_t(k)] = std::min(lo[std::size_t(k)], q);
-                    hi[std::size_t(k)] = std::max(hi[std::size_t(k)], q);
-                    put(data, q);
+            for (const auto& q : qp) {
+                for (std::size_t k = 0; k < 3; ++k) {
+                    lo[k] = std::min(lo[k], q[k]);
+                    hi[k] = std::max(hi[k], q[k]);
+                    put(data, q[k]);
                 }
                 put(data, std::int16_t{0}); // pad each element to 4 bytes
             }
@@ -226,11 +267,11 @@ struct Encoder
                                   {"type", "VEC3"},
                                   {"max", json::array({hi[0], hi[1], hi[2]})},
                                   {"min", json::array({lo[0], lo[1], lo[2]})}});
-            if (!normals.empty()) {
+            if (!qn.empty()) {
                 std::string nd;
                 nd.reserve(n * 8);
-                for (const auto& v : normals) {
-                    for (const std::int16_t c : quantize_normal(v))
+                for (const auto& q : qn) {
+                    for (const std::int16_t c : q)
                         put(nd, c);
                     put(nd, std::int16_t{0}); // pad each element to 4 bytes
                 }
@@ -241,8 +282,6 @@ struct Encoder
                                       {"count", n},
                                       {"type", "VEC3"}});
             }
-            node["translation"] = vec3(g.translation);
-            node["scale"] = json::array({double(g.scale), double(g.scale), double(g.scale)});
         } else {
             const auto [lo, hi] = bounds(mesh.positions);
             std::string data;
@@ -331,9 +370,6 @@ GltfBytes encode_gltf(const GltfDocument& doc, const GltfExportOptions& options,
 {
     if (doc.meshes.empty())
         throw InvalidArgument("encode_gltf: no meshes");
-    if (options.draco && options.quantize)
-        throw InvalidArgument("encode_gltf: Draco compression and KHR_mesh_quantization cannot be combined (Draco "
-                              "quantizes positions itself; use its position bits)");
     for (std::size_t i = 0; i < doc.meshes.size(); ++i)
         validate_mesh(doc.meshes[i].mesh, i);
     if (doc.lod) {

@@ -1,6 +1,7 @@
 // Copyright meshres developers. MIT licence.
 // Export benchmark: bytes per level for Draco (.drc), GLB (float32), GLB
-// with KHR_draco_mesh_compression and GLB with KHR_mesh_quantization, beside
+// with KHR_draco_mesh_compression, GLB with KHR_mesh_quantization and GLB
+// with both (the quantized integers coded losslessly by Draco), beside
 // the progressive stream's bytes for the same level (what a client must
 // download to reach it, and the level's own increment over the coarser one).
 // Levels are the stream's own, decoded with the public stream API. Every
@@ -33,7 +34,7 @@ namespace {
 
 struct Totals
 {
-    std::uint64_t drc = 0, glb = 0, glb_draco = 0, glb_quant = 0, stream_own = 0;
+    std::uint64_t drc = 0, glb = 0, glb_draco = 0, glb_quant = 0, glb_dquant = 0, stream_own = 0;
 };
 
 std::size_t glb_bytes(const IndexedMesh& m, bool draco, bool quantize, bool normals)
@@ -75,17 +76,20 @@ void bench(const std::string& name, const IndexedMesh& in, unsigned levels, bool
         const std::size_t glb = glb_bytes(m, false, false, normals);
         const std::size_t glb_d = glb_bytes(m, true, false, normals);
         const std::size_t glb_q = glb_bytes(m, false, true, normals);
+        const std::size_t glb_dq = glb_bytes(m, true, true, normals);
         const std::uint64_t to = level_end[std::size_t(k)];
         const std::uint64_t from = std::size_t(k) + 1 < level_end.size() ? level_end[std::size_t(k) + 1] : 0;
-        std::printf("%-26s %5d %8zu %8zu %9zu %9zu %9zu %9zu %10llu %10llu\n", name.c_str(), k, m.n_vertices(),
-                    m.n_faces(), drc, glb, glb_d, glb_q, (unsigned long long)to, (unsigned long long)(to - from));
+        std::printf("%-30s %5d %8zu %8zu %9zu %9zu %9zu %9zu %9zu %10llu %10llu\n", name.c_str(), k, m.n_vertices(),
+                    m.n_faces(), drc, glb, glb_d, glb_q, glb_dq, (unsigned long long)to,
+                    (unsigned long long)(to - from));
         total.drc += drc;
         total.glb += glb;
         total.glb_draco += glb_d;
         total.glb_quant += glb_q;
+        total.glb_dquant += glb_dq;
         total.stream_own += to - from;
     }
-    std::printf("%-26s %5s %8s %8s %9s %9s %9s %9s %10zu %10s\n", name.c_str(), "all", "", "", "", "", "", "",
+    std::printf("%-30s %5s %8s %8s %9s %9s %9s %9s %9s %10zu %10s\n", name.c_str(), "all", "", "", "", "", "", "", "",
                 bytes.size(), "(+input)");
 }
 
@@ -109,8 +113,8 @@ int main(int argc, char** argv)
     std::printf("bytes per level (normals %s; .drc: Draco -qp 14 -qn 10 -cl 7; stream_to: bytes from the start of "
                 "the stream to the end of the level, stream_own: the level's own blocks)\n",
                 normals ? "on" : "off");
-    std::printf("%-26s %5s %8s %8s %9s %9s %9s %9s %10s %10s\n", "mesh", "level", "verts", "faces", "drc", "glb",
-                "glb+draco", "glb+quant", "stream_to", "stream_own");
+    std::printf("%-30s %5s %8s %8s %9s %9s %9s %9s %9s %10s %10s\n", "mesh", "level", "verts", "faces", "drc", "glb",
+                "glb+draco", "glb+quant", "glb+d+q", "stream_to", "stream_own");
     Totals total;
     for (const std::string& dir : {samples, data}) {
         if (!fs::is_directory(dir))
@@ -126,7 +130,8 @@ int main(int argc, char** argv)
             bench(p.parent_path().filename().string() + "/" + p.stem().string(), m, levels, normals, total);
         }
     }
-    std::printf("%-26s %5s %8s %8s %9llu %9llu %9llu %9llu %10s %10llu\n", "total", "", "", "",
+    std::printf("%-30s %5s %8s %8s %9llu %9llu %9llu %9llu %9llu %10s %10llu\n", "total", "", "", "",
                 (unsigned long long)total.drc, (unsigned long long)total.glb, (unsigned long long)total.glb_draco,
-                (unsigned long long)total.glb_quant, "", (unsigned long long)total.stream_own);
+                (unsigned long long)total.glb_quant, (unsigned long long)total.glb_dquant, "",
+                (unsigned long long)total.stream_own);
 }

@@ -55,9 +55,6 @@ int run_export(const ExportArgs& a)
     o.normals = !a.no_normals;
     o.bundle = !a.no_bundle;
     o.draco_options = a.draco_options;
-    if (o.draco && o.quantize)
-        throw InvalidArgument("--draco and --quantize cannot be combined: Draco quantizes positions itself "
-                              "(set its bits with --draco-position-bits)");
     if (a.draco_options.position_bits < 1 || a.draco_options.position_bits > 30)
         throw InvalidArgument("--draco-position-bits must be 1..30");
     if (a.draco_options.compression_level < 0 || a.draco_options.compression_level > 10)
@@ -89,7 +86,7 @@ Command add_export(CLI::App& app)
     sub->add_option("--format", args->formats, "Per-level files: comma list of glb, gltf (+ .bin), drc")
         ->capture_default_str();
     sub->add_flag("--draco", args->draco, "glTF files: KHR_draco_mesh_compression");
-    sub->add_flag("--quantize", args->quantize, "glTF files: KHR_mesh_quantization (int16 positions and normals)");
+    sub->add_flag("--quantize", args->quantize, "glTF files: KHR_mesh_quantization (int16 positions and normals; with --draco, coded losslessly by Draco)");
     sub->add_option("--draco-position-bits", args->draco_options.position_bits, "Draco position quantization bits")
         ->capture_default_str();
     sub->add_option("--draco-normal-bits", args->draco_options.normal_bits, "Draco normal quantization bits")
