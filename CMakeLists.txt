@@ -73,10 +73,19 @@ set_source_files_properties(core/io/tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS
 # ---- progressive stream --------------------------------------------------------
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 add_library(meshres_stream
+  stream/container.cpp
+  stream/replay_mesh.cpp
+  stream/records.cpp
+  stream/base_codec.cpp
+  stream/schedule.cpp
   stream/writer.cpp
   stream/reader.cpp
+  stream/replayer.cpp
 )
 target_link_libraries(meshres_stream PUBLIC meshres_core PRIVATE zstd::libzstd_shared ${XXHASH_LIBRARY} meshres_warnings)
+# Predictions are computed in floating point by writer and reader alike:
+# no contraction into FMA, so that every build rounds the same way.
+target_compile_options(meshres_stream PRIVATE -ffp-contract=off)
 
 if(MESHRES_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)

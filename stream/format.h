@@ -1,22 +1,34 @@
 // Copyright meshres developers. MIT licence.
 #pragma once
 /// \file
-/// Layout constants of the progressive stream, version 1. The normative
+/// Layout constants of the progressive stream, version 2. The normative
 /// description is stream/FORMAT.md; this header and that file change together.
 
+#include <cstddef>
 #include <cstdint>
 
 namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
-inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '1'};
-inline constexpr std::uint16_t kVersion = 1;
-inline constexpr std::size_t kFileHeaderSize = 56;  ///< 48 bytes of fields + XXH64
+inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
+inline constexpr std::uint16_t kVersion = 2;
+inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
 inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
 /// A reader refuses blocks that claim more than this once decompressed.
 inline constexpr std::uint32_t kMaxBlockBytes = 256u << 20;
+/// ... or more than this many times their stored size (zstd cannot expand
+/// further), so that what a reader allocates is bounded by the file's size.
+inline constexpr std::uint32_t kMaxExpansion = 1u << 15;
 /// Level number of the blocks that lead from level 0 back to the input.
 inline constexpr std::uint16_t kInputLevel = 0xffff;
+
+/// File header flags.
+enum : std::uint16_t
+{
+    kFlagQuantized = 1, ///< positions on a grid of 2^bits steps over the bounding box
+};
+inline constexpr int kMinQuantizationBits = 8;
+inline constexpr int kMaxQuantizationBits = 30;
 
 enum class BlockKind : std::uint8_t
 {
@@ -29,13 +41,38 @@ enum : std::uint8_t
     kBlockEndsLevel = 1, ///< the state after this block is a whole level
 };
 
-/// Refinement record types (one byte each, then the fields in FORMAT.md).
+/// Refinement record types (the `types` section holds one byte per record).
 enum class RecordType : std::uint8_t
 {
-    vertex_split = 1, ///< undoes a collapse
+    vertex_split = 1,  ///< undoes a collapse
     edge_collapse = 2, ///< undoes a split
     flip = 3,
     move = 4,
+};
+
+/// Sections of a refinement block's payload, in stored order.
+enum RefinementSection : unsigned
+{
+    kSecTypes,      ///< u8 per record
+    kSecCenters,    ///< bucket per record: zigzag delta of the record's first vertex
+    kSecWingLeft,   ///< varint per vertex split
+    kSecWingRight,  ///< varint per vertex split
+    kSecRingOther,  ///< varint per collapse and flip
+    kSecNewPos,     ///< 3 buckets per vertex split: the new vertex
+    kSecKeptPos,    ///< 3 buckets per vertex split: the kept vertex
+    kSecMovePos,    ///< 3 buckets per move
+    kSecRawBits,    ///< the low bits of every bucket-coded value, in record order
+    kRefinementSections
+};
+
+/// Sections of the base block's payload, in stored order.
+enum BaseSection : unsigned
+{
+    kSecGates,      ///< packed bits: does a new face lie across this edge?
+    kSecRefs,       ///< varint per face corner that is not implied
+    kSecBasePos,    ///< 3 buckets per vertex
+    kSecBaseRaw,    ///< low bits of the buckets
+    kBaseSections
 };
 
 } // namespace meshres::stream

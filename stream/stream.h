@@ -2,9 +2,12 @@
 #pragma once
 /// \file
 /// Progressive stream writer and incremental reader (format: stream/FORMAT.md).
+/// For random access in both directions see stream/replayer.h.
 
 #include "core/hierarchy/hierarchy.h"
 #include "core/surface_mesh.h"
+#include "stream/quantization.h"
+#include "stream/replay_mesh.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -16,16 +19,20 @@ namespace meshres::stream {
 struct WriteOptions
 {
     std::uint32_t records_per_block = 4096; ///< a block also ends at every level boundary
-    int zstd_level = 9;
+    int zstd_level = 19;
     bool down_to_input = true; ///< false: stop at level 0 (the input is not reproduced)
+    /// 0: lossless float32 positions. 8..30: positions on a grid of 2^bits
+    /// steps over the bounding box; the reader then produces grid positions.
+    int quantize_bits = 0;
 };
 
 /// Encodes a hierarchy: the coarsest level as the base, then refinement
 /// records through every level back to the input. Deterministic.
-/// \throws InvalidArgument if the hierarchy's log does not replay.
+/// \throws InvalidArgument if the hierarchy's log does not replay, or on
+///         quantize_bits outside {0} ∪ [8, 30].
 std::string encode(const Hierarchy& hierarchy, const WriteOptions& options = {});
 
-/// encode(), written atomically. \throws OutputError.
+/// encode(), written atomically. \throws InvalidArgument, OutputError.
 void write(const std::filesystem::path& path, const Hierarchy& hierarchy, const WriteOptions& options = {});
 
 /// What a block header says about the state after it.
@@ -35,7 +42,17 @@ struct BlockInfo
     bool base = false, ends_level = false;
     std::uint16_t level = 0;            ///< kInputLevel for the input itself
     std::uint32_t records = 0, vertices = 0, faces = 0;
+    std::uint64_t first_record = 0;     ///< records of the stream before this block
     float resolution = 0, error = 0;
+};
+
+/// What the file header says.
+struct StreamInfo
+{
+    std::uint32_t levels = 0, blocks = 0;
+    std::uint64_t records = 0;
+    Eigen::Vector3f bbox_min = Eigen::Vector3f::Zero(), bbox_max = Eigen::Vector3f::Zero();
+    Quantization quantization; ///< bits == 0: lossless
 };
 
 /// Incremental reader: accepts bytes as they arrive and applies every block
@@ -54,23 +71,23 @@ public:
     void finish();
 
     bool has_mesh() const { return has_mesh_; }
-    const SurfaceMesh& mesh() const { return mesh_; }
+    const SurfaceMesh& mesh() const { return mesh_.mesh(); }
     const std::vector<BlockInfo>& blocks() const { return blocks_; } ///< applied blocks, in order
     const std::string& error() const { return error_; }
     bool header_read() const { return header_read_; }
-    std::uint32_t level_count() const { return level_count_; }
-    std::uint32_t block_count() const { return block_count_; }
-    std::uint64_t record_count() const { return record_count_; }
+    const StreamInfo& info() const { return info_; }
+    std::uint32_t level_count() const { return info_.levels; }
+    std::uint32_t block_count() const { return info_.blocks; }
+    std::uint64_t record_count() const { return info_.records; }
     std::uint64_t records_applied() const { return records_applied_; }
     bool stopped() const { return stopped_ || !error_.empty(); } ///< target reached or error
-    bool complete() const { return blocks_.size() == block_count_ && header_read_; }
+    bool complete() const { return header_read_ && blocks_.size() == info_.blocks; }
     /// True when decoding stopped inside a block (a record that did not fit):
     /// the mesh is valid but is not a state the stream's writer produced.
     bool stopped_inside_block() const { return partial_block_; }
 
 private:
     bool decode_block(const std::uint8_t* header, const std::uint8_t* payload);
-    bool apply_records(const std::string& data, std::uint32_t count);
 
     std::string name_;
     std::uint16_t stop_level_;
@@ -78,9 +95,10 @@ private:
     std::size_t consumed_ = 0;
     std::uint64_t offset_base_ = 0; // stream offset of buffer_[0]
     bool header_read_ = false, has_mesh_ = false, stopped_ = false, partial_block_ = false;
-    std::uint32_t level_count_ = 0, block_count_ = 0;
-    std::uint64_t record_count_ = 0, records_applied_ = 0;
-    SurfaceMesh mesh_;
+    StreamInfo info_;
+    std::uint64_t records_applied_ = 0;
+    detail::ReplayMesh mesh_;
+    std::vector<std::string> sections_;
     std::vector<BlockInfo> blocks_;
     std::string error_;
 };

@@ -1,54 +1,27 @@
 // Copyright meshres developers. MIT licence.
-// Stream writer: turns the hierarchy's op log, read backwards, into
-// refinement records in the reader's vertex numbering, checking each by
-// applying it to a simulated reader mesh.
+// Stream writer: the coarsest level as the base, then each level span of
+// the op log, read backwards and scheduled (stream/schedule.h), as records
+// in the reader's vertex numbering. Each record is coded against, and
+// applied to, a ReplayMesh that is exactly what a reader will hold.
 
 #include "core/error.h"
 #include "core/io/atomic_file.h"
 #include "core/metrics/edge_stats.h"
-#include "stream/format.h"
+#include "stream/base_codec.h"
+#include "stream/container.h"
+#include "stream/records.h"
+#include "stream/schedule.h"
 #include "stream/stream.h"
 
-#include <xxhash.h>
-#include <zstd.h>
-
-#include <cstring>
+#include <algorithm>
+#include <cmath>
 
 namespace meshres::stream {
 
 namespace {
 
-void put_u8(std::string& s, std::uint8_t v) { s.push_back(char(v)); }
-void put_u16(std::string& s, std::uint16_t v) { s.append(reinterpret_cast<const char*>(&v), 2); }
-void put_u32(std::string& s, std::uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
-void put_u64(std::string& s, std::uint64_t v) { s.append(reinterpret_cast<const char*>(&v), 8); }
-void put_f32(std::string& s, float v) { s.append(reinterpret_cast<const char*>(&v), 4); }
-void put_varint(std::string& s, std::uint64_t v)
-{
-    while (v >= 0x80)
-    {
-        s.push_back(char(0x80 | (v & 0x7f)));
-        v >>= 7;
-    }
-    s.push_back(char(v));
-}
-void put_pos(std::string& s, const Eigen::Vector3f& p)
-{
-    for (int i = 0; i < 3; ++i)
-        put_f32(s, p[i]);
-}
-// A position as its bits XOR those of a nearby position: the sign, exponent
-// and high mantissa bits mostly cancel, which zstd then squeezes. Lossless.
-void put_pos_xor(std::string& s, const Eigen::Vector3f& p, const Eigen::Vector3f& predictor)
-{
-    for (int i = 0; i < 3; ++i)
-    {
-        std::uint32_t a, b;
-        std::memcpy(&a, &p[i], 4);
-        std::memcpy(&b, &predictor[i], 4);
-        put_u32(s, a ^ b);
-    }
-}
+using detail::BlockHeader;
+using detail::ReplayMesh;
 
 struct BlockState
 {
@@ -56,44 +29,10 @@ struct BlockState
     float resolution, error;
 };
 
-void append_block(std::string& out, BlockKind kind, bool ends_level, std::uint16_t level, const std::string& raw,
-                  std::uint32_t items, std::uint32_t items2, const BlockState& after, int zstd_level)
-{
-    if (raw.size() > kMaxBlockBytes)
-        throw InvalidArgument("stream block larger than the format allows");
-    std::string packed(ZSTD_compressBound(raw.size()), '\0');
-    const std::size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), zstd_level);
-    if (ZSTD_isError(n))
-        throw InvalidArgument(std::string("zstd: ") + ZSTD_getErrorName(n));
-    packed.resize(n);
-    std::string h;
-    h.append(kBlockMagic, 4);
-    put_u8(h, std::uint8_t(kind));
-    put_u8(h, ends_level ? kBlockEndsLevel : 0);
-    put_u16(h, level);
-    put_u32(h, std::uint32_t(packed.size()));
-    put_u32(h, std::uint32_t(raw.size()));
-    put_u32(h, items);
-    put_u32(h, items2);
-    put_u32(h, after.vertices);
-    put_u32(h, after.faces);
-    put_f32(h, after.resolution);
-    put_f32(h, after.error);
-    XXH64_state_t* st = XXH64_createState();
-    XXH64_reset(st, 0);
-    XXH64_update(st, h.data(), h.size());
-    XXH64_update(st, packed.data(), packed.size());
-    put_u64(h, XXH64_digest(st));
-    XXH64_freeState(st);
-    out += h;
-    out += packed;
-}
-
 // The state after an intermediate block. The resolution is the median of
 // a deterministic sample of at most 8192 live edges (evenly strided), so
-// that a block costs O(sample) rather than a pass over the whole mesh;
-// level checkpoints carry the exact figures from the hierarchy.
-BlockState state_of(const SurfaceMesh& m, float error)
+// that a block costs O(sample) rather than a pass over the whole mesh.
+BlockState sampled_state(const SurfaceMesh& m, float error)
 {
     std::vector<double> lengths;
     const std::size_t stride = std::max<std::size_t>(1, m.edges_size() / 8192);
@@ -101,177 +40,242 @@ BlockState state_of(const SurfaceMesh& m, float error)
         if (!m.is_deleted(Edge(std::uint32_t(e))))
             lengths.push_back(m.edge_length(Edge(std::uint32_t(e))));
     const float median = lengths.empty() ? 0.0f : float(edge_length_stats(lengths).median);
-    std::uint32_t vertices = 0;
-    for (std::uint32_t v = 0; v < m.vertices_size(); ++v)
-        vertices += !m.is_deleted(Vertex(v)) && !m.is_isolated(Vertex(v));
-    return {vertices, std::uint32_t(m.n_faces()), median, error};
+    return {std::uint32_t(m.n_vertices()), std::uint32_t(m.n_faces()), median, error};
 }
 
-BlockState exact_state(const SurfaceMesh& m)
+// The state at a level checkpoint, measured on the reader's mesh (in a
+// quantized stream its positions are on the grid).
+BlockState exact_state(const SurfaceMesh& m, float error)
 {
-    const IndexedMesh x = m.to_indexed();
-    return {std::uint32_t(x.n_vertices()), std::uint32_t(x.n_faces()), float(edge_length_stats(x).median), 0.0f};
+    return {std::uint32_t(m.n_vertices()), std::uint32_t(m.n_faces()), float(edge_length_stats(m.to_indexed()).median),
+            error};
 }
+
+void bounding_box(const Hierarchy& h, Eigen::Vector3f& lo, Eigen::Vector3f& hi)
+{
+    // Every position any state has: the input's and every one the op log
+    // creates (collapse results and moves reach the base), so that the
+    // grid covers them all and snapping never clamps.
+    lo = hi = h.input.positions.front();
+    auto add = [&](const Eigen::Vector3f& p) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    };
+    for (const auto& p : h.input.positions)
+        add(p);
+    for (const OpRecord& r : h.log.records())
+    {
+        const int n = r.kind == OpKind::collapse ? 3 : r.kind == OpKind::move ? 2 : r.kind == OpKind::split ? 1 : 0;
+        for (int i = 0; i < n; ++i)
+            add(r.p[i]);
+    }
+    if (!lo.allFinite() || !hi.allFinite())
+        throw InvalidArgument("stream: non-finite position");
+}
+
+class Encoder
+{
+public:
+    Encoder(const Hierarchy& h, const WriteOptions& opt) : h_(h), opt_(opt) {}
+
+    std::string run()
+    {
+        if (h_.levels.empty() || h_.input.positions.empty())
+            throw InvalidArgument("stream: the hierarchy has no level");
+        if (opt_.quantize_bits != 0 &&
+            (opt_.quantize_bits < kMinQuantizationBits || opt_.quantize_bits > kMaxQuantizationBits))
+            throw InvalidArgument("stream: quantization bits must be between " +
+                                  std::to_string(kMinQuantizationBits) + " and " +
+                                  std::to_string(kMaxQuantizationBits));
+        Eigen::Vector3f lo, hi;
+        bounding_box(h_, lo, hi);
+        detail::FileHeader fh;
+        if (opt_.quantize_bits)
+        {
+            fh.flags = kFlagQuantized;
+            fh.quantization_bits = std::uint8_t(opt_.quantize_bits);
+        }
+        for (int i = 0; i < 3; ++i)
+        {
+            fh.bbox_min[i] = lo[i];
+            fh.bbox_max[i] = hi[i];
+        }
+        quant_ = fh.quantization();
+        // Snapping moves every vertex by at most half a step per axis, so every
+        // surface point by at most this much: the stored bounds include it.
+        snap_error_ = quant_.enabled() ? float(0.5 * std::sqrt(3.0) * quant_.step) : 0.0f;
+
+        base();
+        const std::size_t coarsest = h_.levels.size() - 1;
+        const std::size_t spans = opt_.down_to_input ? h_.levels.size() : coarsest;
+        for (std::size_t t = 1; t <= spans; ++t)
+            span(t);
+
+        fh.levels = std::uint32_t(h_.levels.size());
+        fh.blocks = blocks_;
+        fh.records = records_;
+        return detail::serialize(fh) + out_;
+    }
+
+private:
+    float level_error(std::size_t k) const { return float(h_.levels[k].bound) + snap_error_; }
+
+    void block(BlockKind kind, bool ends_level, std::uint16_t level, const std::vector<std::string>& sections,
+               std::uint32_t items, std::uint32_t items2, const BlockState& after)
+    {
+        BlockHeader b;
+        b.kind = kind;
+        b.flags = ends_level ? kBlockEndsLevel : 0;
+        b.level = level;
+        const std::string payload = detail::pack_sections(sections, opt_.zstd_level, b.raw_size);
+        b.items = items;
+        b.items2 = items2;
+        b.vertices = after.vertices;
+        b.faces = after.faces;
+        b.resolution = after.resolution;
+        b.error = after.error;
+        out_ += detail::serialize_block(b, payload);
+        ++blocks_;
+    }
+
+    void base()
+    {
+        const std::size_t coarsest = h_.levels.size() - 1;
+        run_ = build_surface_mesh(h_.input);
+        h_.log.apply(run_, 0, h_.levels[coarsest].op_end);
+        const IndexedMesh base = run_.to_indexed();
+        std::vector<std::uint32_t> compact(run_.vertices_size(), Vertex::invalid_index);
+        for (std::uint32_t v = 0, next = 0; v < run_.vertices_size(); ++v)
+            if (!run_.is_deleted(Vertex(v)) && !run_.is_isolated(Vertex(v)))
+                compact[v] = next++;
+        detail::BaseMesh decoded;
+        std::vector<std::uint32_t> reader_id;
+        const auto sections = detail::encode_base(base, quant_, decoded, reader_id);
+        to_reader_.assign(run_.vertices_size(), Vertex::invalid_index);
+        for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
+            if (compact[v] != Vertex::invalid_index)
+                to_reader_[v] = reader_id[compact[v]];
+        reader_.reset(decoded.mesh, decoded.grid, quant_);
+        block(BlockKind::base, true, std::uint16_t(coarsest), sections, std::uint32_t(decoded.mesh.n_vertices()),
+              std::uint32_t(decoded.mesh.n_faces()), exact_state(reader_.mesh(), level_error(coarsest)));
+    }
+
+    Vertex rid(Vertex v) const
+    {
+        if (!v.is_valid())
+            return v;
+        if (v.idx >= to_reader_.size() || to_reader_[v.idx] == Vertex::invalid_index)
+            throw InvalidArgument("stream: the op log refers to a vertex the reader does not have");
+        return Vertex(to_reader_[v.idx]);
+    }
+
+    Vertex center(const OpRecord& r) const
+    {
+        switch (r.kind)
+        {
+        case OpKind::collapse:
+            return rid(r.a);
+        case OpKind::split:
+            return rid(r.v);
+        case OpKind::flip:
+            return rid(r.c);
+        case OpKind::move:
+            return rid(r.v);
+        }
+        return {};
+    }
+
+    void emit(const OpRecord& r)
+    {
+        switch (r.kind)
+        {
+        case OpKind::collapse:
+        {
+            const Vertex nv = Vertex(reader_.next_id());
+            enc_.split(reader_, rid(r.a), rid(r.c), rid(r.d), r.p[0], r.p[1]);
+            if (r.v.idx >= to_reader_.size())
+                to_reader_.resize(r.v.idx + 1, Vertex::invalid_index);
+            to_reader_[r.v.idx] = nv.idx;
+            break;
+        }
+        case OpKind::split:
+            enc_.collapse(reader_, rid(r.v), rid(r.b));
+            to_reader_[r.v.idx] = Vertex::invalid_index;
+            break;
+        case OpKind::flip:
+            enc_.flip(reader_, rid(r.c), rid(r.d));
+            break;
+        case OpKind::move:
+            enc_.move(reader_, rid(r.v), r.p[0]);
+            break;
+        }
+    }
+
+    // Undoes log records [stop, from): the span that reaches the level
+    // coarsest − t (or the input when t == levels).
+    void span(std::size_t t)
+    {
+        const std::size_t coarsest = h_.levels.size() - 1;
+        const bool to_input = t == h_.levels.size();
+        const std::size_t stop = to_input ? 0 : h_.levels[coarsest - t].op_end;
+        const std::size_t from = h_.levels[coarsest - t + 1].op_end;
+        const std::uint16_t level = to_input ? kInputLevel : std::uint16_t(coarsest - t);
+        const float before_error = level_error(coarsest - t + 1);
+        const float after_error = to_input ? snap_error_ : level_error(coarsest - t);
+        const auto& recs = h_.log.records();
+
+        std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_);
+        auto flush = [&](bool ends_level) {
+            const std::uint32_t n = enc_.count();
+            const BlockState after =
+                ends_level ? exact_state(reader_.mesh(), after_error) : sampled_state(reader_.mesh(), before_error);
+            block(BlockKind::refinement, ends_level, level, enc_.take(), n, 0, after);
+            records_ += n;
+        };
+        // Inside a wave the records commute: sort them by type, then by
+        // the reader's number of their first vertex (known when the wave starts).
+        std::vector<std::pair<std::uint64_t, std::size_t>> wave;
+        std::size_t emitted = 0;
+        for (std::size_t i = 0; i < order.size();)
+        {
+            std::size_t j = i;
+            wave.clear();
+            for (; j < order.size() && order[j].wave == order[i].wave; ++j)
+            {
+                const OpRecord& r = recs[order[j].log_index];
+                wave.push_back({(std::uint64_t(r.kind) << 32) | center(r).idx, order[j].log_index});
+            }
+            std::sort(wave.begin(), wave.end());
+            for (const auto& [key, index] : wave)
+            {
+                emit(recs[index]);
+                ++emitted;
+                if (enc_.count() == opt_.records_per_block && emitted < order.size())
+                    flush(false);
+            }
+            i = j;
+        }
+        flush(true);
+    }
+
+    const Hierarchy& h_;
+    const WriteOptions& opt_;
+    Quantization quant_;
+    float snap_error_ = 0;
+    SurfaceMesh run_;                      // builder handles, for scheduling
+    std::vector<std::uint32_t> to_reader_; // builder handle -> reader number
+    ReplayMesh reader_;
+    detail::RecordEncoder enc_;
+    std::string out_;
+    std::uint32_t blocks_ = 0;
+    std::uint64_t records_ = 0;
+};
 
 } // namespace
 
 std::string encode(const Hierarchy& h, const WriteOptions& opt)
 {
-    if (h.levels.empty())
-        throw InvalidArgument("stream: the hierarchy has no level");
-    const OpLog& log = h.log;
-    const auto& recs = log.records();
-    const std::size_t coarsest = h.levels.size() - 1;
-
-    // The coarsest level, in run handles, and its compact numbering.
-    SurfaceMesh run = build_surface_mesh(h.input);
-    log.apply(run, 0, h.levels[coarsest].op_end);
-    const IndexedMesh base = run.to_indexed();
-    std::vector<std::uint32_t> to_reader(run.vertices_size(), Vertex::invalid_index);
-    for (std::uint32_t v = 0, next = 0; v < run.vertices_size(); ++v)
-        if (!run.is_deleted(Vertex(v)) && !run.is_isolated(Vertex(v)))
-            to_reader[v] = next++;
-    SurfaceMesh reader = build_surface_mesh(base);
-
-    std::string out;
-    std::uint32_t blocks = 1;
-
-    // Base block.
-    {
-        std::string raw;
-        raw.reserve(base.n_vertices() * 12 + base.n_faces() * 12);
-        for (const auto& p : base.positions)
-            put_pos(raw, p);
-        for (const auto& t : base.triangles)
-            for (int k = 0; k < 3; ++k)
-                put_u32(raw, t[k]);
-        const HierarchyLevel& l = h.levels[coarsest];
-        append_block(out, BlockKind::base, true, std::uint16_t(coarsest), raw, std::uint32_t(base.n_vertices()),
-                     std::uint32_t(base.n_faces()), {std::uint32_t(l.vertices), std::uint32_t(l.faces),
-                                                     float(l.edges.median), float(l.bound)},
-                     opt.zstd_level);
-    }
-
-    auto rid = [&](Vertex v) -> std::uint32_t {
-        if (!v.is_valid())
-            return Vertex::invalid_index;
-        if (v.idx >= to_reader.size() || to_reader[v.idx] == Vertex::invalid_index)
-            throw InvalidArgument("stream: the op log refers to a vertex the reader does not have");
-        return to_reader[v.idx];
-    };
-
-    // Refinement: the log backwards, level by level, then down to the input.
-    std::uint64_t total_records = 0;
-    float error = float(h.levels[coarsest].bound);
-    const std::size_t last_target = opt.down_to_input ? h.levels.size() : h.levels.size() - 1;
-    for (std::size_t t = 1; t <= last_target; ++t)
-    {
-        // Target state: level (coarsest - t), or the input when t == levels.
-        const bool to_input = t == h.levels.size();
-        const std::size_t stop = to_input ? 0 : h.levels[coarsest - t].op_end;
-        const std::size_t from = h.levels[coarsest - t + 1].op_end;
-        std::string raw;
-        std::uint32_t count = 0;
-        auto flush = [&](bool ends_level) {
-            const BlockState after =
-                ends_level ? (to_input ? exact_state(reader)
-                                       : BlockState{std::uint32_t(h.levels[coarsest - t].vertices),
-                                                    std::uint32_t(h.levels[coarsest - t].faces),
-                                                    float(h.levels[coarsest - t].edges.median),
-                                                    float(h.levels[coarsest - t].bound)})
-                           : state_of(reader, error);
-            append_block(out, BlockKind::refinement, ends_level,
-                         to_input ? kInputLevel : std::uint16_t(coarsest - t), raw, count, 0, after, opt.zstd_level);
-            ++blocks;
-            total_records += count;
-            raw.clear();
-            count = 0;
-        };
-        for (std::size_t i = from; i-- > stop;)
-        {
-            const OpRecord& r = recs[i];
-            switch (r.kind)
-            {
-            case OpKind::collapse:
-            {
-                const std::uint32_t kept = rid(r.a), wl = rid(r.c), wr = rid(r.d);
-                put_u8(raw, std::uint8_t(RecordType::vertex_split));
-                put_varint(raw, kept);
-                put_varint(raw, r.c.is_valid() ? std::uint64_t(wl) + 1 : 0);
-                put_varint(raw, r.d.is_valid() ? std::uint64_t(wr) + 1 : 0);
-                const Eigen::Vector3f predictor = reader.position(Vertex(kept));
-                put_pos_xor(raw, r.p[0], predictor);
-                put_pos_xor(raw, r.p[1], predictor);
-                const Vertex nv = reader.vertex_split(Vertex(kept), r.c.is_valid() ? Vertex(wl) : Vertex(),
-                                                      r.d.is_valid() ? Vertex(wr) : Vertex(), r.p[0]);
-                reader.set_position(Vertex(kept), r.p[1]);
-                if (r.v.idx >= to_reader.size())
-                    to_reader.resize(r.v.idx + 1, Vertex::invalid_index);
-                to_reader[r.v.idx] = nv.idx;
-                break;
-            }
-            case OpKind::split:
-            {
-                const std::uint32_t removed = rid(r.v), into = rid(r.b);
-                put_u8(raw, std::uint8_t(RecordType::edge_collapse));
-                put_varint(raw, removed);
-                put_varint(raw, into);
-                const Halfedge he = reader.find_halfedge(Vertex(removed), Vertex(into));
-                if (!he.is_valid() || !reader.is_collapse_ok(he))
-                    throw InvalidArgument("stream: cannot undo a split");
-                reader.collapse(he);
-                to_reader[r.v.idx] = Vertex::invalid_index;
-                break;
-            }
-            case OpKind::flip:
-            {
-                const std::uint32_t c = rid(r.c), d = rid(r.d);
-                put_u8(raw, std::uint8_t(RecordType::flip));
-                put_varint(raw, c);
-                put_varint(raw, d);
-                const Halfedge he = reader.find_halfedge(Vertex(c), Vertex(d));
-                if (!he.is_valid() || !reader.is_flip_ok(SurfaceMesh::edge(he)))
-                    throw InvalidArgument("stream: cannot undo a flip");
-                reader.flip(SurfaceMesh::edge(he));
-                break;
-            }
-            case OpKind::move:
-            {
-                const std::uint32_t v = rid(r.v);
-                put_u8(raw, std::uint8_t(RecordType::move));
-                put_varint(raw, v);
-                put_pos_xor(raw, r.p[0], reader.position(Vertex(v)));
-                reader.set_position(Vertex(v), r.p[0]);
-                break;
-            }
-            }
-            ++count;
-            if (count == opt.records_per_block && i > stop)
-                flush(false);
-        }
-        flush(true);
-        if (!to_input)
-            error = float(h.levels[coarsest - t].bound);
-    }
-
-    // File header, prepended.
-    std::string head;
-    head.append(kFileMagic, 4);
-    put_u16(head, kVersion);
-    put_u16(head, 0);
-    put_u32(head, std::uint32_t(h.levels.size()));
-    put_u32(head, blocks);
-    put_u64(head, total_records);
-    Eigen::Vector3f lo = h.input.positions.front(), hi = lo;
-    for (const auto& p : h.input.positions)
-    {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
-    put_pos(head, lo);
-    put_pos(head, hi);
-    put_u64(head, XXH64(head.data(), head.size(), 0));
-    return head + out;
+    return Encoder(h, opt).run();
 }
 
 void write(const std::filesystem::path& path, const Hierarchy& hierarchy, const WriteOptions& options)

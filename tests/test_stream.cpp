@@ -1,22 +1,35 @@
-// The progressive stream: exact levels, the input at the end, deterministic
-// bytes, usable prefixes, and no crash on any corruption.
+// The progressive stream: exact levels (lossless and quantized), the input at
+// the end, deterministic bytes, usable prefixes, no crash on any corruption,
+// random access in both directions, and the extract targets.
 
+#include "core/error.h"
 #include "core/hierarchy/hierarchy.h"
+#include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
+#include "core/repair.h"
+#include "stream/container.h"
 #include "stream/format.h"
+#include "stream/replayer.h"
 #include "stream/stream.h"
 #include "tests/mesh_compare.h"
+#include "tests/test_data.h"
 #include "tools/generators/generators.h"
 
+#include <nlohmann/json.hpp>
 #include <xxhash.h>
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstring>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
+#include <sys/wait.h>
 
 using namespace meshres;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -47,6 +60,50 @@ IndexedMesh sphere_mesh()
     return gen::make_sphere(so);
 }
 
+IndexedMesh snapped(IndexedMesh m, const stream::Quantization& q)
+{
+    for (auto& p : m.positions)
+        p = q.snap(p);
+    return m;
+}
+
+stream::WriteOptions quantized(int bits, std::uint32_t records_per_block = 4096)
+{
+    stream::WriteOptions o;
+    o.quantize_bits = bits;
+    o.records_per_block = records_per_block;
+    return o;
+}
+
+std::string slurp(const fs::path& p)
+{
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+struct Run
+{
+    int code;
+    std::string out, err;
+};
+
+Run run_cli(const std::string& args, const fs::path& dir)
+{
+    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd = std::string(MESHRES_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+IndexedMesh sample(const std::string& name)
+{
+    IndexedMesh m = read_mesh(test::samples_dir() / name);
+    repair(m);
+    return m;
+}
+
 } // namespace
 
 TEST_SUITE("stream")
@@ -64,6 +121,7 @@ TEST_SUITE("stream")
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
             CHECK(full.complete());
+            CHECK(full.mesh().is_valid());
             CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(m));
             for (std::size_t k = 0; k < h.levels.size(); ++k)
             {
@@ -74,49 +132,102 @@ TEST_SUITE("stream")
                 CHECK(test::canonical(d.mesh().to_indexed()) == test::canonical(extract_level(h, k)));
                 CHECK(d.blocks().back().faces == h.levels[k].faces);
             }
-            MESSAGE("stream: " << bytes.size() << " bytes, " << full.blocks().size() << " blocks, "
-                               << full.records_applied() << " records, "
-                               << 8.0 * double(bytes.size()) / double(m.n_vertices()) << " bits per input vertex");
+            MESSAGE("lossless stream: " << bytes.size() << " bytes, " << full.blocks().size() << " blocks, "
+                                        << full.records_applied() << " records, "
+                                        << 8.0 * double(bytes.size()) / double(m.n_vertices())
+                                        << " bits per input vertex");
         }
+    }
+
+    TEST_CASE("quantized: every level is the builder's snapped to the grid, within half a step")
+    {
+        const IndexedMesh m = sample("fandisk.off");
+        const Hierarchy h = make_hierarchy(m, 4);
+        for (const int bits : {8, 14, 30})
+        {
+            CAPTURE(bits);
+            const std::string bytes = stream::encode(h, quantized(bits));
+            CHECK(bytes == stream::encode(h, quantized(bits)));
+            const stream::Decoder full = decode(bytes, bytes.size());
+            REQUIRE(full.error().empty());
+            REQUIRE(full.complete());
+            const stream::Quantization& q = full.info().quantization;
+            REQUIRE(q.bits == bits);
+            CHECK(full.mesh().is_valid());
+            // The finest state is the input on the grid.
+            CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(snapped(m, q)));
+            for (std::size_t k = 0; k < h.levels.size(); ++k)
+            {
+                CAPTURE(k);
+                const IndexedMesh built = extract_level(h, k);
+                const stream::Decoder d = decode(bytes, bytes.size(), std::uint16_t(k));
+                REQUIRE(d.error().empty());
+                const IndexedMesh got = d.mesh().to_indexed();
+                CHECK(test::canonical(got) == test::canonical(snapped(built, q)));
+                CHECK(got.n_faces() == built.n_faces());
+                // Snapping moves a coordinate by at most half a step (plus
+                // the float rounding of the grid position).
+                double worst = 0;
+                for (const auto& p : built.positions)
+                    for (int i = 0; i < 3; ++i)
+                        worst = std::max(worst, std::abs(double(q.snap(p)[i]) - double(p[i])) -
+                                                    std::abs(double(p[i])) * 6e-8);
+                CHECK(worst <= 0.5 * q.step * (1 + 1e-9));
+            }
+            if (bits == 14)
+                MESSAGE("fandisk, 14 bits: " << bytes.size() << " bytes, "
+                                             << 8.0 * double(bytes.size()) / double(m.n_vertices())
+                                             << " bits per input vertex; lossless: " << stream::encode(h).size()
+                                             << " bytes");
+        }
+        CHECK_THROWS_AS(stream::encode(h, quantized(7)), InvalidArgument);
+        CHECK_THROWS_AS(stream::encode(h, quantized(31)), InvalidArgument);
     }
 
     TEST_CASE("prefixes decode to states the full stream passes through, further as they grow")
     {
         const IndexedMesh m = sphere_mesh();
         const Hierarchy h = make_hierarchy(m, 3);
-        stream::WriteOptions wo;
-        wo.records_per_block = 256;
-        const std::string bytes = stream::encode(h, wo);
-        // States after each block of the full decode.
-        std::vector<std::vector<test::CanonicalTriangle>> states;
+        for (const int bits : {0, 14})
         {
-            stream::Decoder d;
-            for (std::size_t i = 0; i < bytes.size(); i += 97)
+            CAPTURE(bits);
+            const std::string bytes = stream::encode(h, quantized(bits, 256));
+            // States after each block of the full decode.
+            std::vector<std::vector<test::CanonicalTriangle>> states;
             {
-                const std::size_t before = d.blocks().size();
-                d.feed(bytes.data() + i, std::min<std::size_t>(97, bytes.size() - i));
-                if (d.blocks().size() > before)
-                    states.push_back(test::canonical(d.mesh().to_indexed())); // one or more blocks applied
+                stream::Decoder d;
+                for (std::size_t i = 0; i < bytes.size(); i += 97)
+                {
+                    const std::size_t before = d.blocks().size();
+                    d.feed(bytes.data() + i, std::min<std::size_t>(97, bytes.size() - i));
+                    if (d.blocks().size() > before)
+                        states.push_back(test::canonical(d.mesh().to_indexed())); // one or more blocks applied
+                }
+                REQUIRE(d.complete());
             }
-            REQUIRE(d.complete());
-        }
-        const std::size_t base_end = stream::kFileHeaderSize + decode(bytes, bytes.size()).blocks().front().size;
-        std::mt19937_64 rng(7);
-        std::size_t last_blocks = 0;
-        std::vector<std::size_t> lengths;
-        for (int i = 0; i < 200; ++i)
-            lengths.push_back(base_end + rng() % (bytes.size() - base_end + 1));
-        std::sort(lengths.begin(), lengths.end());
-        for (const std::size_t n : lengths)
-        {
-            const stream::Decoder d = decode(bytes, n);
-            REQUIRE(d.has_mesh());
-            CHECK(d.error().empty());
-            CHECK(d.mesh().is_valid());
-            CHECK(d.blocks().size() >= last_blocks);
-            last_blocks = d.blocks().size();
-            const auto c = test::canonical(d.mesh().to_indexed());
-            CHECK(std::find(states.begin(), states.end(), c) != states.end());
+            const std::size_t base_end = stream::kFileHeaderSize + decode(bytes, bytes.size()).blocks().front().size;
+            std::mt19937_64 rng(7);
+            std::size_t last_blocks = 0;
+            std::vector<std::size_t> lengths;
+            for (int i = 0; i < 200; ++i)
+                lengths.push_back(base_end + rng() % (bytes.size() - base_end + 1));
+            std::sort(lengths.begin(), lengths.end());
+            for (const std::size_t n : lengths)
+            {
+                const stream::Decoder d = decode(bytes, n);
+                REQUIRE(d.has_mesh());
+                CHECK(d.error().empty());
+                CHECK(d.mesh().is_valid());
+                CHECK(d.blocks().size() >= last_blocks);
+                last_blocks = d.blocks().size();
+                const auto c = test::canonical(d.mesh().to_indexed());
+                CHECK(std::find(states.begin(), states.end(), c) != states.end());
+                // The replayer indexes the same prefix and reaches the same state.
+                stream::Replayer r(bytes.substr(0, n));
+                CHECK(r.blocks().size() == d.blocks().size());
+                REQUIRE(r.step_to(r.records_available()));
+                CHECK(test::canonical(r.extract()) == c);
+            }
         }
     }
 
@@ -127,45 +238,304 @@ TEST_SUITE("stream")
         so.unevenness = 3.0f;
         const IndexedMesh m = gen::make_sphere(so);
         const Hierarchy h = make_hierarchy(m, 2);
-        stream::WriteOptions wo;
-        wo.records_per_block = 64;
-        const std::string good = stream::encode(h, wo);
-        const stream::Decoder ref = decode(good, good.size());
-        REQUIRE(ref.complete());
-        std::mt19937_64 rng(11);
-        for (int i = 0; i < 3000; ++i)
+        for (const int bits : {0, 12})
         {
-            std::string bad = good;
-            const std::size_t bit = i < 8 * int(stream::kFileHeaderSize + 48) ? std::size_t(i) : rng() % (8 * bad.size());
-            bad[bit / 8] = char(bad[bit / 8] ^ (1 << (bit % 8)));
-            stream::Decoder d = decode(bad, bad.size());
-            d.finish();
-            CHECK((!d.error().empty() || d.complete()));
-            CHECK(d.blocks().size() <= ref.blocks().size());
-            if (d.has_mesh())
-                CHECK(d.mesh().is_valid());
+            CAPTURE(bits);
+            const std::string good = stream::encode(h, quantized(bits, 64));
+            const stream::Decoder ref = decode(good, good.size());
+            REQUIRE(ref.complete());
+            std::mt19937_64 rng(11);
+            for (int i = 0; i < 3000; ++i)
+            {
+                std::string bad = good;
+                const std::size_t bit =
+                    i < 8 * int(stream::kFileHeaderSize + 48) ? std::size_t(i) : rng() % (8 * bad.size());
+                bad[bit / 8] = char(bad[bit / 8] ^ (1 << (bit % 8)));
+                stream::Decoder d = decode(bad, bad.size());
+                d.finish();
+                CHECK((!d.error().empty() || d.complete()));
+                CHECK(d.blocks().size() <= ref.blocks().size());
+                if (d.has_mesh())
+                    CHECK(d.mesh().is_valid());
+                if (i % 10 == 0) // the replayer too: an error or a valid state
+                {
+                    try
+                    {
+                        stream::Replayer r(bad);
+                        r.step_to(r.records_available());
+                        CHECK(r.mesh().is_valid());
+                    }
+                    catch (const InputError&)
+                    {
+                    }
+                }
+            }
+            // future and past versions, with a valid checksum
+            for (const std::uint16_t version : {3, 1})
+            {
+                std::string other = good;
+                std::memcpy(other.data() + 4, &version, 2);
+                const std::uint64_t sum = XXH64(other.data(), 56, 0);
+                std::memcpy(other.data() + 56, &sum, 8);
+                const std::string e = decode(other, other.size()).error();
+                CHECK(e.find("version " + std::to_string(version)) != std::string::npos);
+                CHECK_THROWS_AS(stream::Replayer{other}, InputError);
+            }
+            // a block claiming a huge uncompressed size, checksum made valid
+            std::string huge = good;
+            const std::uint32_t claim = 0xfffffff0u;
+            std::memcpy(huge.data() + stream::kFileHeaderSize + 12, &claim, 4);
+            std::uint32_t csize;
+            std::memcpy(&csize, huge.data() + stream::kFileHeaderSize + 8, 4);
+            const std::string region =
+                huge.substr(stream::kFileHeaderSize, 40) + huge.substr(stream::kFileHeaderSize + 48, csize);
+            const std::uint64_t bsum = XXH64(region.data(), region.size(), 0);
+            std::memcpy(huge.data() + stream::kFileHeaderSize + 40, &bsum, 8);
+            const stream::Decoder dh = decode(huge, huge.size());
+            CHECK(!dh.has_mesh());
+            CHECK(!dh.error().empty());
+            // wrong magic, empty, truncated inside the header
+            CHECK(!decode(std::string("GARBAGE") + good.substr(7), good.size()).error().empty());
+            CHECK(!decode(good, 30).has_mesh());
+            CHECK(decode(good, 30).error().empty()); // just waiting for bytes
         }
-        // future version, with a valid checksum
-        std::string future = good;
-        future[4] = 2;
-        const std::uint64_t sum = XXH64(future.data(), 48, 0);
-        std::memcpy(future.data() + 48, &sum, 8);
-        CHECK(decode(future, future.size()).error().find("newer") != std::string::npos);
-        // a block claiming a huge uncompressed size, checksum made valid
-        std::string huge = good;
-        const std::uint32_t claim = 0xfffffff0u;
-        std::memcpy(huge.data() + stream::kFileHeaderSize + 12, &claim, 4);
-        std::uint32_t csize;
-        std::memcpy(&csize, huge.data() + stream::kFileHeaderSize + 8, 4);
-        const std::string region = huge.substr(stream::kFileHeaderSize, 40) + huge.substr(stream::kFileHeaderSize + 48, csize);
-        const std::uint64_t bsum = XXH64(region.data(), region.size(), 0);
-        std::memcpy(huge.data() + stream::kFileHeaderSize + 40, &bsum, 8);
-        const stream::Decoder dh = decode(huge, huge.size());
-        CHECK(!dh.has_mesh());
-        CHECK(!dh.error().empty());
-        // wrong magic, empty, truncated inside the header
-        CHECK(!decode(std::string("GARBAGE") + good.substr(7), good.size()).error().empty());
-        CHECK(!decode(good, 30).has_mesh());
-        CHECK(decode(good, 30).error().empty()); // just waiting for bytes
+    }
+
+    TEST_CASE("forged records with valid checksums: an error or a valid mesh, never a crash")
+    {
+        // Bit flips inside the decompressed sections, repacked with correct
+        // sizes and checksums: only the record checks stand between them and
+        // the mesh.
+        gen::SphereOptions so;
+        so.frequency = 8;
+        so.unevenness = 3.0f;
+        const IndexedMesh m = gen::make_sphere(so);
+        const Hierarchy h = make_hierarchy(m, 2);
+        for (const int bits : {0, 12})
+        {
+            const std::string good = stream::encode(h, quantized(bits, 64));
+            // Block offsets.
+            std::vector<std::size_t> offsets;
+            for (std::size_t off = stream::kFileHeaderSize; off < good.size();)
+            {
+                offsets.push_back(off);
+                std::uint32_t stored;
+                std::memcpy(&stored, good.data() + off + 8, 4);
+                off += stream::kBlockHeaderSize + stored;
+            }
+            std::mt19937_64 rng(5 + bits);
+            int errors = 0;
+            for (int i = 0; i < 600; ++i)
+            {
+                const std::size_t b = rng() % offsets.size();
+                const auto* at = reinterpret_cast<const std::uint8_t*>(good.data()) + offsets[b];
+                stream::detail::BlockHeader bh;
+                std::string why;
+                REQUIRE(stream::detail::parse_block_header(at, bh, why));
+                std::vector<std::string> sec;
+                const unsigned count = b == 0 ? stream::kBaseSections : stream::kRefinementSections;
+                REQUIRE(stream::detail::unpack_sections(at + stream::kBlockHeaderSize, bh.stored_size, bh.raw_size,
+                                                        count, sec, why));
+                std::size_t s = rng() % sec.size();
+                while (sec[s].empty())
+                    s = (s + 1) % sec.size();
+                const std::size_t bit = rng() % (8 * sec[s].size());
+                sec[s][bit / 8] = char(sec[s][bit / 8] ^ (1 << (bit % 8)));
+                const std::string payload = stream::detail::pack_sections(sec, 3, bh.raw_size);
+                const std::string bad = good.substr(0, offsets[b]) + stream::detail::serialize_block(bh, payload) +
+                                        good.substr(offsets[b] + stream::kBlockHeaderSize + bh.stored_size);
+                stream::Decoder d = decode(bad, bad.size());
+                errors += !d.error().empty();
+                if (d.has_mesh())
+                    CHECK(d.mesh().is_valid());
+                try
+                {
+                    stream::Replayer r(bad);
+                    r.step_to(r.records_available());
+                    CHECK(r.mesh().is_valid());
+                    r.step_to(r.records_available() / 2);
+                    CHECK(r.mesh().is_valid());
+                }
+                catch (const InputError&)
+                {
+                }
+            }
+            MESSAGE(errors << " of 600 forged streams were refused");
+            CHECK(errors > 0);
+        }
+    }
+
+    TEST_CASE("the replayer moves both ways: back to a state is bit-identical to reaching it directly")
+    {
+        const IndexedMesh m = sample("elephant-with-holes.off"); // boundaries: one-sided splits and collapses
+        const Hierarchy h = make_hierarchy(m, 4);
+        for (const int bits : {0, 14})
+        {
+            CAPTURE(bits);
+            const std::string bytes = stream::encode(h, quantized(bits, 500));
+            stream::Replayer walker(bytes);
+            const std::uint64_t n = walker.records_available();
+            REQUIRE(n == walker.info().records);
+            std::mt19937_64 rng(3);
+            for (int i = 0; i < 12; ++i)
+            {
+                std::uint64_t a = rng() % (n + 1), b = rng() % (n + 1);
+                if (a > b)
+                    std::swap(a, b);
+                stream::ReplayerOptions no_undo;
+                no_undo.undo = false;
+                stream::Replayer direct(bytes, "direct", no_undo);
+                REQUIRE(direct.step_to(a));
+                const auto state_a = test::canonical(direct.extract());
+                REQUIRE(direct.step_to(b));
+                const auto state_b = test::canonical(direct.extract());
+                CAPTURE(a);
+                CAPTURE(b);
+                REQUIRE(walker.step_to(a));
+                REQUIRE(walker.step_to(b));
+                CHECK(test::canonical(walker.extract()) == state_b);
+                REQUIRE(walker.step_to(a)); // backwards, by undoing
+                CHECK(walker.position() == a);
+                CHECK(walker.mesh().is_valid());
+                CHECK(test::canonical(walker.extract()) == state_a);
+                REQUIRE(walker.step_to(b)); // and forwards again
+                CHECK(test::canonical(walker.extract()) == state_b);
+            }
+            // Every level, visited in a scrambled order, is the level.
+            std::vector<std::size_t> order{2, 0, 3, 1, 0, 2};
+            for (const std::size_t k : order)
+            {
+                if (k >= h.levels.size())
+                    continue;
+                walker.seek_level(std::uint16_t(k));
+                const stream::Quantization q = walker.info().quantization;
+                CHECK(test::canonical(walker.extract()) == test::canonical(snapped(extract_level(h, k), q)));
+            }
+        }
+    }
+
+    TEST_CASE("vertex, face and error targets")
+    {
+        const IndexedMesh m = sample("three_peaks.off");
+        const Hierarchy h = make_hierarchy(m, 4);
+        const std::string bytes = stream::encode(h, quantized(14, 300));
+        stream::Replayer r(bytes);
+        // Counts of every state, by a plain forward walk.
+        std::vector<std::size_t> vertices, faces;
+        {
+            stream::ReplayerOptions no_undo;
+            no_undo.undo = false;
+            stream::Replayer w(bytes, "w", no_undo);
+            for (std::uint64_t i = 0;; ++i)
+            {
+                vertices.push_back(w.mesh().n_vertices());
+                faces.push_back(w.mesh().n_faces());
+                if (i == w.records_available())
+                    break;
+                REQUIRE(w.step_to(i + 1));
+            }
+        }
+        auto first_at_least = [](const std::vector<std::size_t>& c, std::size_t n) {
+            for (std::size_t i = 0; i < c.size(); ++i)
+                if (c[i] >= n)
+                    return i;
+            return std::size_t(std::max_element(c.begin(), c.end()) - c.begin());
+        };
+        const std::size_t vmax = *std::max_element(vertices.begin(), vertices.end());
+        const std::size_t fmax = *std::max_element(faces.begin(), faces.end());
+        for (const std::size_t n : {std::size_t(0), vertices[0], vertices[0] + 1, vmax / 2, vmax - 1, vmax, vmax + 10})
+        {
+            CAPTURE(n);
+            CHECK(r.seek_vertices(n) == first_at_least(vertices, n));
+            CHECK(r.mesh().n_vertices() == vertices[r.position()]);
+        }
+        for (const std::size_t n : {std::size_t(1), faces[0] + 3, fmax / 3, fmax, fmax * 2})
+        {
+            CAPTURE(n);
+            CHECK(r.seek_faces(n) == first_at_least(faces, n));
+        }
+        // Error: the first block whose bound is small enough.
+        const auto& blocks = r.blocks();
+        for (const stream::BlockInfo& b : blocks)
+        {
+            const double e = b.error;
+            const std::uint64_t got = r.seek_max_error(e);
+            std::size_t first = 0;
+            while (double(blocks[first].error) > e)
+                ++first;
+            CHECK(got == blocks[first].first_record + blocks[first].records);
+        }
+        CHECK_THROWS_AS(r.seek_max_error(-1), InvalidArgument);
+        CHECK(r.seek_max_error(1e30) == 0);
+    }
+
+    TEST_CASE("extract --resolution L lands within 10% of L for 20 lengths between the finest and coarsest")
+    {
+        const fs::path d = test::scratch_dir("stream_resolution");
+        const std::string mrs = (d / "f.mrs").string();
+        REQUIRE(run_cli("build " + (test::samples_dir() / "fandisk.off").string() + " -o " + mrs +
+                            " --levels 5 --quantize 14 -q",
+                        d)
+                    .code == 0);
+        const Run info = run_cli("info " + mrs + " --json", d);
+        REQUIRE(info.code == 0);
+        const auto j = nlohmann::json::parse(info.out);
+        REQUIRE(j["states"].size() >= 4);
+        const double coarse = j["states"].front()["resolution"].get<double>();
+        const double fine = j["states"].back()["resolution"].get<double>();
+        REQUIRE(fine < coarse);
+        double worst = 0;
+        for (int i = 0; i < 20; ++i)
+        {
+            const double l = fine * std::pow(coarse / fine, (i + 0.5) / 20.0);
+            const fs::path out = d / ("r" + std::to_string(i) + ".ply");
+            REQUIRE(run_cli("extract " + mrs + " -o " + out.string() + " --resolution " + std::to_string(l) + " -q", d)
+                        .code == 0);
+            const double got = edge_length_stats(read_mesh(out)).median;
+            CAPTURE(l);
+            CAPTURE(got);
+            CHECK(std::abs(got - l) <= 0.1 * l);
+            worst = std::max(worst, std::abs(got - l) / l);
+        }
+        MESSAGE("worst relative median error over 20 resolutions: " << worst);
+        // Targets are exclusive, and checked.
+        const Run both = run_cli("extract " + mrs + " -o " + (d / "x.ply").string() + " --level 1 --faces 100", d);
+        CHECK(both.code != 0);
+        CHECK(both.err.find("mutually exclusive") != std::string::npos);
+        CHECK(run_cli("extract " + mrs + " -o " + (d / "x.ply").string() + " --resolution -1", d).code != 0);
+        const Run q7 = run_cli("build " + (test::samples_dir() / "fandisk.off").string() + " -o " +
+                                   (d / "q.mrs").string() + " --quantize 7",
+                               d);
+        CHECK(q7.code != 0);
+        CHECK(q7.err.find("between 8 and 30") != std::string::npos);
+        CHECK(!fs::exists(d / "q.mrs"));
+    }
+
+    TEST_CASE("info agrees with extract at every level")
+    {
+        const fs::path d = test::scratch_dir("stream_info");
+        const std::string mrs = (d / "e.mrs").string();
+        REQUIRE(run_cli("build " + (test::samples_dir() / "elephant-with-holes.off").string() + " -o " + mrs +
+                            " --levels 4 --quantize 16 -q",
+                        d)
+                    .code == 0);
+        const Run info = run_cli("info " + mrs + " --json", d);
+        REQUIRE(info.code == 0);
+        const auto j = nlohmann::json::parse(info.out);
+        CHECK(j["quantization"]["bits"] == 16);
+        CHECK(j["complete"] == true);
+        for (const auto& s : j["states"])
+        {
+            const std::string level = s["level"].is_string() ? "" : " --level " + s["level"].dump();
+            const fs::path out = d / "l.ply";
+            REQUIRE(run_cli("extract " + mrs + " -o " + out.string() + level + " -q", d).code == 0);
+            const IndexedMesh x = read_mesh(out);
+            CAPTURE(level);
+            CHECK(x.n_vertices() == s["vertices"].get<std::size_t>());
+            CHECK(x.n_faces() == s["faces"].get<std::size_t>());
+            CHECK(float(edge_length_stats(x).median) == s["resolution"].get<float>());
+        }
+        const Run text = run_cli("info " + mrs, d);
+        CHECK(text.out.find("quantized to 16 bits") != std::string::npos);
     }
 }

@@ -6,6 +6,7 @@
 #include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
 #include "stream/format.h"
+#include "stream/replayer.h"
 #include "stream/stream.h"
 #include "tools/meshres/cli_util.h"
 #include "tools/meshres/commands.h"
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace meshres::cli {
 
@@ -30,8 +32,10 @@ struct BuildArgs
 
 int run_build(const BuildArgs& a)
 {
-    if (a.quantize != 0)
-        throw InvalidArgument("--quantize: quantized streams are not implemented yet (lossless float32 only)");
+    if (a.quantize != 0 && (a.quantize < stream::kMinQuantizationBits || a.quantize > stream::kMaxQuantizationBits))
+        throw InvalidArgument("--quantize " + std::to_string(a.quantize) + ": bits must be between " +
+                              std::to_string(stream::kMinQuantizationBits) + " and " +
+                              std::to_string(stream::kMaxQuantizationBits) + " (omit it for lossless float32)");
     a.lengths.validate();
     if (a.levels < 1 || a.levels > 16)
         throw InvalidArgument("--levels must be between 1 and 16");
@@ -45,11 +49,14 @@ int run_build(const BuildArgs& a)
     o.measure_hausdorff = false;
     o.normalize.rounds = std::max(1u, a.rounds);
     const Hierarchy h = build_hierarchy(input, o);
-    const std::string bytes = stream::encode(h);
+    stream::WriteOptions w;
+    w.quantize_bits = a.quantize;
+    const std::string bytes = stream::encode(h, w);
     write_text(a.output, bytes);
     if (!a.quiet)
-        std::printf("%s: %zu levels, %zu bytes, %.1f bits per input vertex\n", a.output.c_str(), h.levels.size(),
-                    bytes.size(), 8.0 * double(bytes.size()) / double(input.n_vertices()));
+        std::printf("%s: %zu levels, %zu bytes, %.1f bits per input vertex (%s)\n", a.output.c_str(), h.levels.size(),
+                    bytes.size(), 8.0 * double(bytes.size()) / double(input.n_vertices()),
+                    a.quantize ? ("quantized to " + std::to_string(a.quantize) + " bits").c_str() : "lossless");
     return 0;
 }
 
@@ -59,34 +66,50 @@ struct InfoArgs
     bool json = false;
 };
 
+nlohmann::ordered_json level_json(std::uint16_t level)
+{
+    return level == stream::kInputLevel ? nlohmann::ordered_json("input") : nlohmann::ordered_json(level);
+}
+
 int run_info(const InfoArgs& a)
 {
-    stream::Decoder d = stream::read_file(a.input);
+    stream::ReplayerOptions ro;
+    ro.undo = false;
+    const stream::Replayer r = stream::Replayer::open(a.input, ro);
+    const stream::StreamInfo& si = r.info();
     nlohmann::ordered_json j;
     j["file"] = a.input;
-    j["levels"] = d.level_count();
-    j["blocks"] = d.block_count();
-    j["records"] = d.record_count();
-    j["complete"] = d.complete();
-    if (!d.error().empty())
-        j["error"] = d.error();
+    j["version"] = stream::kVersion;
+    j["levels"] = si.levels;
+    j["blocks"] = si.blocks;
+    j["records"] = si.records;
+    j["complete"] = r.complete();
+    if (si.quantization.enabled())
+        j["quantization"] = {{"bits", si.quantization.bits}, {"step", si.quantization.step}};
+    else
+        j["quantization"] = nullptr;
+    j["bbox"] = {{si.bbox_min[0], si.bbox_min[1], si.bbox_min[2]}, {si.bbox_max[0], si.bbox_max[1], si.bbox_max[2]}};
+    if (!r.error().empty())
+        j["error"] = r.error();
     j["states"] = nlohmann::ordered_json::array();
     std::uint64_t bytes = stream::kFileHeaderSize;
     std::uint32_t input_vertices = 0;
-    for (const auto& b : d.blocks())
+    for (const auto& b : r.blocks())
     {
+        bytes = b.offset + b.size;
+        if (b.level == stream::kInputLevel)
+            input_vertices = b.vertices;
+        if (!b.ends_level)
+            continue;
         nlohmann::ordered_json s;
-        s["level"] = b.level == stream::kInputLevel ? nlohmann::ordered_json("input") : nlohmann::ordered_json(b.level);
-        s["whole_level"] = b.ends_level;
+        s["level"] = level_json(b.level);
+        s["record"] = b.first_record + b.records;
         s["vertices"] = b.vertices;
         s["faces"] = b.faces;
         s["resolution"] = b.resolution;
         s["error"] = b.error;
         s["bytes"] = {b.offset, b.offset + b.size};
-        bytes = b.offset + b.size;
-        input_vertices = b.vertices;
-        if (b.ends_level)
-            j["states"].push_back(s);
+        j["states"].push_back(s);
     }
     j["bytes"] = bytes;
     if (input_vertices)
@@ -96,47 +119,94 @@ int run_info(const InfoArgs& a)
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
     }
-    std::printf("%s: %u levels, %u blocks, %llu records, %llu bytes%s\n", a.input.c_str(), d.level_count(),
-                d.block_count(), (unsigned long long)d.record_count(), (unsigned long long)bytes,
-                d.complete() ? "" : " (incomplete)");
+    std::printf("%s: version %u, %u levels, %u blocks, %llu records, %llu bytes, %s%s\n", a.input.c_str(),
+                unsigned(stream::kVersion), si.levels, si.blocks, (unsigned long long)si.records,
+                (unsigned long long)bytes,
+                si.quantization.enabled() ? ("positions quantized to " + std::to_string(si.quantization.bits) +
+                                             " bits (step " + std::to_string(si.quantization.step) + ")")
+                                                .c_str()
+                                          : "lossless float32 positions",
+                r.complete() ? "" : " (incomplete)");
     for (const auto& s : j["states"])
-        std::printf("  level %-6s %8s vertices %8s faces  resolution %.6g  error %.6g  bytes %s\n",
-                    s["level"].dump().c_str(), s["vertices"].dump().c_str(), s["faces"].dump().c_str(),
-                    s["resolution"].get<double>(), s["error"].get<double>(), s["bytes"].dump().c_str());
-    if (!d.error().empty())
-        std::printf("  stopped: %s\n", d.error().c_str());
+        std::printf("  level %-6s record %9s %8s vertices %8s faces  resolution %.6g  error %.6g  bytes %s\n",
+                    s["level"].dump().c_str(), s["record"].dump().c_str(), s["vertices"].dump().c_str(),
+                    s["faces"].dump().c_str(), s["resolution"].get<double>(), s["error"].get<double>(),
+                    s["bytes"].dump().c_str());
+    if (!r.error().empty())
+        std::printf("  stopped: %s\n", r.error().c_str());
     return 0;
 }
 
 struct ExtractArgs
 {
     std::string input, output;
-    int level = -1;
+    std::optional<int> level;
+    std::optional<double> resolution, max_error;
+    std::optional<long long> vertices, faces;
     bool allow_partial = false, quiet = false;
 };
 
 int run_extract(const ExtractArgs& a)
 {
     check_mesh_output_path(a.output);
-    const std::uint16_t stop = a.level < 0 ? stream::kInputLevel : std::uint16_t(a.level);
-    stream::Decoder d = stream::read_file(a.input, stop);
-    if (a.level >= 0 && std::uint32_t(a.level) >= d.level_count())
-        throw InvalidArgument("--level " + std::to_string(a.level) + ": the stream has levels 0.." +
-                              std::to_string(int(d.level_count()) - 1));
-    const bool reached = d.stopped() && d.error().empty();
-    const bool full = a.level < 0 && d.complete();
-    if (!reached && !full)
-    {
+    const int targets = int(a.level.has_value()) + int(a.resolution.has_value()) + int(a.vertices.has_value()) +
+                        int(a.faces.has_value()) + int(a.max_error.has_value());
+    if (targets > 1)
+        throw InvalidArgument("--level, --resolution, --vertices, --faces and --max-error are mutually exclusive");
+    if (a.resolution && !(*a.resolution > 0))
+        throw InvalidArgument("--resolution must be a positive length");
+    if ((a.vertices && *a.vertices < 0) || (a.faces && *a.faces < 0))
+        throw InvalidArgument("--vertices and --faces must not be negative");
+    if (a.max_error && !(*a.max_error >= 0))
+        throw InvalidArgument("--max-error must be a non-negative length");
+
+    // Searches step back and forth: only they need the undo journal.
+    stream::ReplayerOptions ro;
+    ro.undo = a.resolution || a.vertices || a.faces;
+    stream::Replayer r = stream::Replayer::open(a.input, ro);
+    auto partial = [&](const std::string& why) {
         if (!a.allow_partial)
-            throw InputError(a.input, d.error() + " (use --allow-partial to write the finest complete state)");
+            throw InputError(a.input, why + " (use --allow-partial to use the states present)");
         if (!a.quiet)
-            std::fprintf(stderr, "meshres: warning: %s: %s; writing the finest complete state (%zu of %u blocks)\n",
-                         a.input.c_str(), d.error().c_str(), d.blocks().size(), d.block_count());
+            std::fprintf(stderr, "meshres: warning: %s: %s; using the %zu of %u blocks present\n", a.input.c_str(),
+                         why.c_str(), r.blocks().size(), r.info().blocks);
+    };
+    if (a.level)
+    {
+        if (*a.level < 0 || std::uint32_t(*a.level) >= r.info().levels)
+            throw InvalidArgument("--level " + std::to_string(*a.level) + ": the stream has levels 0.." +
+                                  std::to_string(int(r.info().levels) - 1));
+        try
+        {
+            r.seek_level(std::uint16_t(*a.level));
+        }
+        catch (const InvalidArgument&)
+        {
+            partial(r.error().empty() ? "level " + std::to_string(*a.level) + " is not in the stream" : r.error());
+            r.step_to(r.records_available());
+        }
     }
-    const IndexedMesh m = d.mesh().to_indexed();
+    else
+    {
+        if (!r.complete())
+            partial(r.error());
+        if (a.resolution)
+            r.seek_resolution(*a.resolution);
+        else if (a.vertices)
+            r.seek_vertices(std::size_t(*a.vertices));
+        else if (a.faces)
+            r.seek_faces(std::size_t(*a.faces));
+        else if (a.max_error)
+            r.seek_max_error(*a.max_error);
+        else if (!r.step_to(r.records_available()))
+            partial(r.error());
+    }
+    const IndexedMesh m = r.extract();
     write_mesh(a.output, m);
     if (!a.quiet)
-        std::printf("%s: %zu vertices, %zu faces\n", a.output.c_str(), m.n_vertices(), m.n_faces());
+        std::printf("%s: record %llu of %llu, %zu vertices, %zu faces, resolution %.6g\n", a.output.c_str(),
+                    (unsigned long long)r.position(), (unsigned long long)r.info().records, m.n_vertices(),
+                    m.n_faces(), r.resolution());
     return 0;
 }
 
@@ -151,9 +221,11 @@ Command add_build(CLI::App& app)
     sub->add_option("--levels", args->levels, "Hierarchy levels")->capture_default_str();
     sub->add_option("--resolution", args->lengths.resolution, "L0 of level 0")->capture_default_str();
     sub->add_option("--spread", args->lengths.spread, "LD of level 0; default L0/2");
-    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0; level k allows 4^k·C_0")
+    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0, doubling per level")
         ->capture_default_str();
-    sub->add_option("--quantize", args->quantize, "Position bits (not implemented yet)");
+    sub->add_option("--quantize", args->quantize,
+                    "Position bits (8..30): positions on a grid over the bounding box, predictively coded; "
+                    "default lossless float32");
     sub->add_option("--rounds", args->rounds,
                     "Normalizer rounds per level: 1 = splits and collapses only (a much smaller stream), more = "
                     "flips and relaxation between rounds (more even levels)")
@@ -165,7 +237,8 @@ Command add_build(CLI::App& app)
 Command add_info(CLI::App& app)
 {
     auto args = std::make_shared<InfoArgs>();
-    CLI::App* sub = app.add_subcommand("info", "Describe a stream: levels, counts, resolution, error, byte ranges");
+    CLI::App* sub = app.add_subcommand(
+        "info", "Describe a stream: levels, quantization, counts, resolution, error, byte ranges");
     sub->add_option("input", args->input, "Stream (.mrs)")->required();
     sub->add_flag("--json", args->json, "Print one JSON object");
     return [args] { return run_info(*args); };
@@ -174,11 +247,20 @@ Command add_info(CLI::App& app)
 Command add_extract(CLI::App& app)
 {
     auto args = std::make_shared<ExtractArgs>();
-    CLI::App* sub = app.add_subcommand("extract", "Decode a stream to a mesh (a level, or the input)");
+    CLI::App* sub = app.add_subcommand(
+        "extract", "Decode a stream to a mesh (.obj .ply .off .glb .gltf .drc): the input, a level, or the state "
+                   "closest to a resolution, vertex or face count, or error bound");
     sub->add_option("input", args->input, "Stream (.mrs)")->required();
-    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off .glb .gltf .drc)")->required();
+    sub->add_option("-o,--output", args->output, "Output mesh")->required();
     sub->add_option("--level", args->level, "Level to extract (default: the finest state, the input)");
-    sub->add_flag("--allow-partial", args->allow_partial, "Write the finest complete state of a truncated stream");
+    sub->add_option("--resolution", args->resolution,
+                    "The state whose median edge length is closest to this length (record granularity)");
+    sub->add_option("--vertices", args->vertices,
+                    "The first state with at least this many vertices (else the first with the most)");
+    sub->add_option("--faces", args->faces, "The first state with at least this many faces (else the first with the most)");
+    sub->add_option("--max-error", args->max_error,
+                    "The coarsest state whose stored bound on the distance to the input is at most this (per block)");
+    sub->add_flag("--allow-partial", args->allow_partial, "Use the states present in a truncated stream");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_extract(*args); };
 }

@@ -1,0 +1,23 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// Block decoding shared by the incremental Decoder and the Replayer.
+
+#include "stream/container.h"
+#include "stream/replay_mesh.h"
+#include "stream/stream.h"
+
+#include <string>
+#include <vector>
+
+namespace meshres::stream::detail {
+
+StreamInfo stream_info(const FileHeader& header);
+BlockInfo block_info(const BlockHeader& header, std::uint64_t offset, std::uint64_t first_record);
+
+/// Decodes a base block (checksum already verified) into `mesh`.
+/// \returns false with `why` when it is malformed.
+bool decode_base_block(const BlockHeader& header, const std::uint8_t* payload, const Quantization& q,
+                       std::vector<std::string>& sections, ReplayMesh& mesh, std::string& why);
+
+} // namespace meshres::stream::detail

@@ -1,0 +1,68 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// The container layer of the stream (stream/FORMAT.md): the file header,
+/// block headers with their checksums, and the zstd-compressed sections of a
+/// block payload. Parsing checks every count against the bytes that hold it
+/// before anything is allocated.
+
+#include "stream/format.h"
+#include "stream/quantization.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace meshres::stream::detail {
+
+struct FileHeader
+{
+    std::uint16_t version = kVersion, flags = 0;
+    std::uint32_t levels = 0, blocks = 0;
+    std::uint64_t records = 0;
+    float bbox_min[3] = {0, 0, 0}, bbox_max[3] = {0, 0, 0};
+    std::uint8_t quantization_bits = 0; ///< 0 = lossless float32
+
+    bool quantized() const { return (flags & kFlagQuantized) != 0; }
+    Quantization quantization() const;
+};
+
+/// The 64 header bytes, checksum included.
+std::string serialize(const FileHeader& h);
+/// Parses and verifies kFileHeaderSize bytes; false with `why` when they are
+/// not a stream this reader can decode.
+bool parse_file_header(const std::uint8_t* bytes, FileHeader& out, std::string& why);
+
+struct BlockHeader
+{
+    BlockKind kind = BlockKind::refinement;
+    std::uint8_t flags = 0;
+    std::uint16_t level = 0;
+    std::uint32_t stored_size = 0, raw_size = 0;
+    std::uint32_t items = 0, items2 = 0;
+    std::uint32_t vertices = 0, faces = 0;
+    float resolution = 0, error = 0;
+};
+
+/// Header bytes (checksum over the header and `payload`) followed by `payload`.
+std::string serialize_block(const BlockHeader& h, const std::string& payload);
+/// Parses kBlockHeaderSize bytes without verifying the checksum (the payload
+/// may not have arrived yet); false with `why` on a bad magic or kind.
+bool parse_block_header(const std::uint8_t* bytes, BlockHeader& out, std::string& why);
+/// Whether the checksum in `header` covers it and `payload` (stored_size bytes).
+bool block_checksum_ok(const std::uint8_t* header, const std::uint8_t* payload, std::uint32_t stored_size);
+
+/// Compresses each section into its own zstd frame (each has its own
+/// entropy tables, which is what makes the split pay): u8 count, count ×
+/// (u32 stored size, u32 raw size), then the frames. Empty sections store
+/// nothing. `raw_total` receives the sum of the raw sizes.
+/// \throws InvalidArgument when a section is too large for the format.
+std::string pack_sections(const std::vector<std::string>& sections, int zstd_level, std::uint32_t& raw_total);
+
+/// Inverse of pack_sections into `out` (buffers are reused). Checks the
+/// count, every declared size against the bytes present, kMaxBlockBytes and
+/// kMaxExpansion before allocating, and each frame's content size.
+bool unpack_sections(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+                     std::vector<std::string>& out, std::string& why);
+
+} // namespace meshres::stream::detail

@@ -1,0 +1,286 @@
+// Copyright meshres developers. MIT licence.
+// Refinement records: the first vertex as a delta from the previous
+// record's, other vertices as indices into its canonical ring, positions as
+// residuals of the ReplayMesh predictors.
+
+#include "stream/records.h"
+
+#include "core/error.h"
+
+namespace meshres::stream::detail {
+
+namespace {
+
+// Bucket bound of a center delta: vertex numbers are 32-bit.
+constexpr unsigned kCenterBucket = 34;
+
+// The right wing relative to the left one: splits mostly cut a ring in
+// halves, so the offset is coded around half the valence.
+std::uint64_t wing_right_code(int il, int ir, int n)
+{
+    if (il < 0)
+        return std::uint64_t(ir);
+    if (ir < 0)
+        return 0;
+    return 1 + zigzag(std::int64_t((ir - il + n) % n) - n / 2);
+}
+
+} // namespace
+
+RecordEncoder::RecordEncoder() : sec_(kRefinementSections) {}
+
+void RecordEncoder::put_center(Vertex v)
+{
+    put_bucket(sec_[kSecCenters], raw_, zigzag(std::int64_t(v.idx) - std::int64_t(prev_center_)));
+    prev_center_ = v.idx;
+    ++count_;
+}
+
+int RecordEncoder::ring_index(ReplayMesh& m, Vertex center, Vertex other) const
+{
+    const auto ring = m.ring(center);
+    for (std::size_t i = 0; i < ring.size(); ++i)
+        if (m.mesh().to_vertex(ring[i]) == other)
+            return int(i);
+    throw InvalidArgument("stream: a record's vertices are not neighbours");
+}
+
+void RecordEncoder::put_position(unsigned section, const ReplayMesh& m, const VertexPos& actual,
+                                 const VertexPos& predicted)
+{
+    std::uint64_t r[3];
+    m.residuals(actual, predicted, r);
+    for (const std::uint64_t v : r)
+    {
+        if (unsigned(std::bit_width(v)) > m.residual_max_bucket())
+            throw InvalidArgument("stream: a position residual is out of range");
+        put_bucket(sec_[section], raw_, v);
+    }
+}
+
+void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
+                          const Eigen::Vector3f& kept_pos)
+{
+    if (!m.is_live(kept.idx) || (!wl.is_valid() && !wr.is_valid()) ||
+        ((!wl.is_valid() || !wr.is_valid()) && !m.mesh().is_boundary(kept)))
+        throw InvalidArgument("stream: a vertex split does not fit the mesh");
+    // ring(kept) stays the last ring computed until split() below.
+    const int n = int(m.ring(kept).size());
+    const int il = wl.is_valid() ? ring_index(m, kept, wl) : -1;
+    const int ir = wr.is_valid() ? ring_index(m, kept, wr) : -1;
+    m.ring(kept);
+    sec_[kSecTypes].push_back(char(RecordType::vertex_split));
+    put_center(kept);
+    put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
+    put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
+    const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos);
+    const VertexPos predicted = m.predict_new(kept, il, ir);
+    put_position(kSecNewPos, m, pn, predicted);
+    put_position(kSecKeptPos, m, pk, m.predict_kept(kept, pn));
+    m.split(kept, il, ir, pn, pk, nullptr);
+}
+
+void RecordEncoder::collapse(ReplayMesh& m, Vertex removed, Vertex into)
+{
+    if (!m.is_live(removed.idx))
+        throw InvalidArgument("stream: a collapse does not fit the mesh");
+    const int i = ring_index(m, removed, into);
+    const Halfedge h = m.ring(removed)[std::size_t(i)];
+    if (!m.mesh().is_collapse_ok(h))
+        throw InvalidArgument("stream: a collapse is not allowed here");
+    sec_[kSecTypes].push_back(char(RecordType::edge_collapse));
+    put_center(removed);
+    put_varint(sec_[kSecRingOther], std::uint64_t(i));
+    m.collapse(h, nullptr);
+}
+
+void RecordEncoder::flip(ReplayMesh& m, Vertex a, Vertex b)
+{
+    if (!m.is_live(a.idx))
+        throw InvalidArgument("stream: a flip does not fit the mesh");
+    const int i = ring_index(m, a, b);
+    const Edge e = SurfaceMesh::edge(m.ring(a)[std::size_t(i)]);
+    if (!m.mesh().is_flip_ok(e))
+        throw InvalidArgument("stream: a flip is not allowed here");
+    sec_[kSecTypes].push_back(char(RecordType::flip));
+    put_center(a);
+    put_varint(sec_[kSecRingOther], std::uint64_t(i));
+    m.flip(e, nullptr);
+}
+
+void RecordEncoder::move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p)
+{
+    if (!m.is_live(v.idx))
+        throw InvalidArgument("stream: a move does not fit the mesh");
+    sec_[kSecTypes].push_back(char(RecordType::move));
+    put_center(v);
+    const VertexPos pv = m.storable(p);
+    put_position(kSecMovePos, m, pv, m.position(v));
+    m.move(v, pv, nullptr);
+}
+
+std::vector<std::string> RecordEncoder::take()
+{
+    sec_[kSecRawBits] = raw_.take();
+    std::vector<std::string> out(kRefinementSections);
+    out.swap(sec_);
+    prev_center_ = 0;
+    count_ = 0;
+    return out;
+}
+
+bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count, unsigned residual_bucket,
+                         std::string& why)
+{
+    if (s.size() != kRefinementSections)
+        return why = "unexpected section count", false;
+    // One type byte and one center bucket per record: refuse counts the
+    // sections cannot hold before decoding anything.
+    if (s[kSecTypes].size() != count || s[kSecCenters].size() != count)
+        return why = "record count does not match the sections", false;
+    for (unsigned i = 0; i < kRefinementSections; ++i)
+    {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(s[i].data());
+        if (i == kSecRawBits)
+            raw_ = BitReader(p, s[i].size());
+        else
+            sec_[i] = ByteCursor{p, p + s[i].size(), true};
+    }
+    residual_bucket_ = residual_bucket;
+    remaining_ = count;
+    prev_center_ = 0;
+    return true;
+}
+
+bool RecordDecoder::read(Fields& f, std::string& why)
+{
+    if (remaining_ == 0)
+        return why = "no record left in the block", false;
+    f.type = RecordType(sec_[kSecTypes].u8());
+    const std::int64_t center = prev_center_ + unzigzag(get_bucket(sec_[kSecCenters], raw_, kCenterBucket));
+    if (center < 0 || center > std::int64_t(Vertex::invalid_index) - 1)
+        return why = "bad vertex number", false;
+    f.center = std::uint64_t(center);
+    auto residuals = [&](unsigned section, std::uint64_t* out) {
+        for (int k = 0; k < 3; ++k)
+            out[k] = get_bucket(sec_[section], raw_, residual_bucket_);
+    };
+    switch (f.type)
+    {
+    case RecordType::vertex_split:
+        f.code[0] = sec_[kSecWingLeft].varint();
+        f.code[1] = sec_[kSecWingRight].varint();
+        residuals(kSecNewPos, f.res);
+        residuals(kSecKeptPos, f.res + 3);
+        break;
+    case RecordType::edge_collapse:
+    case RecordType::flip:
+        f.code[0] = sec_[kSecRingOther].varint();
+        break;
+    case RecordType::move:
+        residuals(kSecMovePos, f.res);
+        break;
+    default:
+        return why = "unknown record type " + std::to_string(int(f.type)), false;
+    }
+    for (const ByteCursor& c : sec_)
+        if (!c.ok)
+            return why = "truncated or corrupt record fields", false;
+    if (!raw_.ok)
+        return why = "truncated raw bits", false;
+    prev_center_ = center;
+    --remaining_;
+    return true;
+}
+
+bool RecordDecoder::skip(std::string& why)
+{
+    Fields f;
+    return read(f, why);
+}
+
+bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::string& why)
+{
+    Fields f;
+    if (!read(f, why))
+        return false;
+    if (!m.is_live(f.center))
+        return why = "a record names a vertex the mesh does not have", false;
+    const Vertex v(std::uint32_t(f.center));
+    const auto ring = m.ring(v);
+    const std::uint64_t n = ring.size();
+    switch (f.type)
+    {
+    case RecordType::vertex_split:
+    {
+        int il = -1, ir = -1;
+        if (f.code[0] > n)
+            return why = "vertex split: bad left wing", false;
+        if (f.code[0] < n)
+        {
+            il = int(f.code[0]);
+            if (f.code[1] > 0)
+            {
+                const std::int64_t off = unzigzag(f.code[1] - 1) + std::int64_t(n / 2);
+                if (off < 1 || off >= std::int64_t(n))
+                    return why = "vertex split: bad right wing", false;
+                ir = int((std::uint64_t(il) + std::uint64_t(off)) % n);
+            }
+        }
+        else
+        {
+            if (f.code[1] >= n)
+                return why = "vertex split: bad right wing", false;
+            ir = int(f.code[1]);
+        }
+        if ((il < 0 || ir < 0) && !m.mesh().is_boundary(v))
+            return why = "vertex split: a boundary side on an interior vertex", false;
+        VertexPos pn, pk;
+        if (!m.from_residuals(m.predict_new(v, il, ir), f.res, pn) ||
+            !m.from_residuals(m.predict_kept(v, pn), f.res + 3, pk))
+            return why = "vertex split: position out of range", false;
+        try
+        {
+            m.split(v, il, ir, pn, pk, journal);
+        }
+        catch (const InvalidArgument& e)
+        {
+            return why = std::string("vertex split: ") + e.what(), false;
+        }
+        return true;
+    }
+    case RecordType::edge_collapse:
+    {
+        if (f.code[0] >= n || !m.mesh().is_collapse_ok(ring[f.code[0]]))
+            return why = "collapse does not fit the mesh", false;
+        m.collapse(ring[f.code[0]], journal);
+        return true;
+    }
+    case RecordType::flip:
+    {
+        if (f.code[0] >= n || !m.mesh().is_flip_ok(SurfaceMesh::edge(ring[f.code[0]])))
+            return why = "flip does not fit the mesh", false;
+        m.flip(SurfaceMesh::edge(ring[f.code[0]]), journal);
+        return true;
+    }
+    case RecordType::move:
+    {
+        VertexPos p;
+        if (!m.from_residuals(m.position(v), f.res, p))
+            return why = "move: position out of range", false;
+        m.move(v, p, journal);
+        return true;
+    }
+    }
+    return why = "unknown record type", false;
+}
+
+bool RecordDecoder::consumed_exactly() const
+{
+    for (const ByteCursor& c : sec_)
+        if (!c.at_end())
+            return false;
+    return true; // the raw bits end with up to 7 bits of padding
+}
+
+} // namespace meshres::stream::detail

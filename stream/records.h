@@ -1,0 +1,83 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// Refinement records in the sections of a block (stream/FORMAT.md,
+/// "Refinement records"): the writer's encoder and the reader's decoder.
+/// Both code a record against the ReplayMesh state right before it, so
+/// vertices other than a record's first are ring indices and positions are
+/// residuals of predictions.
+
+#include "stream/bits.h"
+#include "stream/replay_mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace meshres::stream::detail {
+
+/// Codes records into the sections of one block, applying each to the mesh.
+class RecordEncoder
+{
+public:
+    RecordEncoder();
+
+    /// The inverse of collapsing the new vertex into `kept` with wings wl, wr
+    /// (invalid: boundary side). \throws InvalidArgument if it does not fit.
+    void split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
+               const Eigen::Vector3f& kept_pos);
+    /// Collapse of `removed` into its neighbour `into`. \throws InvalidArgument if not allowed.
+    void collapse(ReplayMesh& m, Vertex removed, Vertex into);
+    /// Flip of edge (a, b). \throws InvalidArgument if not allowed.
+    void flip(ReplayMesh& m, Vertex a, Vertex b);
+    void move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p);
+
+    std::uint32_t count() const { return count_; }
+    /// The block's sections (kRefinementSections of them); starts a new block.
+    std::vector<std::string> take();
+
+private:
+    void put_center(Vertex v);
+    int ring_index(ReplayMesh& m, Vertex center, Vertex other) const;
+    void put_position(unsigned section, const ReplayMesh& m, const VertexPos& actual, const VertexPos& predicted);
+
+    std::vector<std::string> sec_;
+    BitWriter raw_;
+    std::uint32_t prev_center_ = 0, count_ = 0;
+};
+
+/// Reads the records of one block. The sections must outlive it.
+class RecordDecoder
+{
+public:
+    /// Starts on a block's sections holding `count` records.
+    /// \returns false (with `why`) if the sections cannot hold them.
+    bool open(const std::vector<std::string>& sections, std::uint32_t count, unsigned residual_bucket,
+              std::string& why);
+    std::uint32_t remaining() const { return remaining_; }
+    /// Decodes the next record, checks it against `m` and applies it,
+    /// journalling its undo when `journal` is given. On false (`why` says
+    /// what is wrong) the mesh is unchanged.
+    bool apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::string& why);
+    /// Passes over the next record: its fields do not depend on the mesh.
+    bool skip(std::string& why);
+    /// Whether the sections were consumed exactly (after the last record).
+    bool consumed_exactly() const;
+
+private:
+    struct Fields
+    {
+        RecordType type;
+        std::uint64_t center;
+        std::uint64_t code[2];
+        std::uint64_t res[6];
+    };
+    bool read(Fields& f, std::string& why);
+
+    ByteCursor sec_[kRefinementSections];
+    BitReader raw_;
+    unsigned residual_bucket_ = 0;
+    std::uint32_t remaining_ = 0;
+    std::int64_t prev_center_ = 0;
+};
+
+} // namespace meshres::stream::detail

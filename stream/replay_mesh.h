@@ -1,0 +1,132 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// The mesh a stream reader holds: a SurfaceMesh whose vertex handles are the
+/// stream's vertex numbers, the grid coordinates of a quantized stream, and
+/// the four record operations with what it takes to undo each. The writer
+/// drives the same class, so that it codes every record against exactly the
+/// state a reader will have.
+
+#include "core/indexed_mesh.h"
+#include "core/surface_mesh.h"
+#include "stream/bits.h"
+#include "stream/format.h"
+#include "stream/quantization.h"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace meshres::stream::detail {
+
+/// A vertex position as the stream holds it: grid coordinates in a
+/// quantized stream (`p` is then derived from them), else the float itself.
+struct VertexPos
+{
+    GridPoint q = GridPoint::Zero();
+    Eigen::Vector3f p = Eigen::Vector3f::Zero();
+};
+
+/// A stored value of `actual` against `predicted`, three per position:
+/// zigzag differences of grid coordinates, or XOR of float bits.
+void position_residuals(const Quantization& q, const VertexPos& actual, const VertexPos& predicted,
+                        std::uint64_t out[3]);
+/// Inverse of position_residuals(); false if the result cannot be stored
+/// (off the grid, or not finite). \pre in[k] < 2^40.
+bool position_from_residuals(const Quantization& q, const VertexPos& predicted, const std::uint64_t in[3],
+                             VertexPos& out);
+/// The largest bucket of a position residual.
+inline unsigned residual_max_bucket(const Quantization& q) { return q.enabled() ? unsigned(q.bits) + 2 : 32; }
+/// `p` as a stream stores it.
+VertexPos storable_position(const Quantization& q, const Eigen::Vector3f& p);
+
+/// What it takes to undo one applied record (see ReplayMesh::undo).
+struct UndoEntry
+{
+    RecordType type;
+    /// split: kept; collapse: removed, into, wing left, wing right (invalid
+    /// index: boundary); flip: the new edge (a, b); move: v
+    std::uint32_t a, b, c, d;
+    /// The position it replaced: grid coordinates, or float bits.
+    std::uint32_t pos[3];
+};
+
+class ReplayMesh
+{
+public:
+    /// Starts from the base mesh. \pre `grid` holds one in-range point per
+    /// base vertex when `quantization` is enabled (positions follow from it).
+    /// \throws InvalidArgument when the base is not a manifold mesh.
+    void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization);
+
+    const SurfaceMesh& mesh() const { return mesh_; }
+    const Quantization& quantization() const { return quant_; }
+    bool quantized() const { return quant_.enabled(); }
+    /// The number the next vertex split gives its new vertex.
+    std::uint32_t next_id() const { return next_id_; }
+    /// Whether `id` names a vertex of the current state.
+    bool is_live(std::uint64_t id) const
+    {
+        return id < next_id_ && !mesh_.is_deleted(Vertex(std::uint32_t(id)));
+    }
+    VertexPos position(Vertex v) const;
+    /// Whether a position can be stored (on the grid, or finite).
+    bool is_storable(const VertexPos& p) const;
+
+    /// The outgoing halfedges of v in clockwise order from a start that
+    /// depends only on the connectivity and the vertex numbers: the boundary
+    /// halfedge of a boundary vertex, else the one towards the smallest
+    /// vertex number. Ring indices in records count in this order. The span
+    /// is valid until the next call.
+    std::span<const Halfedge> ring(Vertex v);
+
+    /// Splits `kept` (SurfaceMesh::vertex_split) with the wings at ring
+    /// indices il and ir of ring(kept) (-1: that side is a boundary), moves
+    /// the new vertex and kept to their positions. Returns the new vertex.
+    /// \pre the indices are valid for ring(kept) as last computed; a missing
+    ///      wing only on a boundary vertex.
+    Vertex split(Vertex kept, int il, int ir, const VertexPos& new_pos, const VertexPos& kept_pos,
+                 std::vector<UndoEntry>* journal);
+    /// Collapses h (from_vertex into to_vertex). \pre mesh().is_collapse_ok(h).
+    void collapse(Halfedge h, std::vector<UndoEntry>* journal);
+    /// Flips e. \pre mesh().is_flip_ok(e).
+    void flip(Edge e, std::vector<UndoEntry>* journal);
+    void move(Vertex v, const VertexPos& p, std::vector<UndoEntry>* journal);
+    /// Reverts the record that produced `entry`, which must be the last one applied.
+    /// \throws InvalidArgument if the mesh is not in the state right after it.
+    void undo(const UndoEntry& entry);
+
+    /// The prediction of a vertex split's new vertex, from the ring indices of
+    /// the wings in the ring last computed for `kept`: kept's position plus
+    /// 3/16 of the difference between the mean of the neighbours that move
+    /// to the new vertex and the mean of those that stay (measured best).
+    VertexPos predict_new(Vertex kept, int il, int ir) const;
+    /// The prediction of kept's position after a split: the mirror image of
+    /// the new vertex through kept's current position (collapses place the
+    /// merged vertex near the edge midpoint).
+    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos) const;
+
+    void residuals(const VertexPos& actual, const VertexPos& predicted, std::uint64_t out[3]) const
+    {
+        position_residuals(quant_, actual, predicted, out);
+    }
+    bool from_residuals(const VertexPos& predicted, const std::uint64_t in[3], VertexPos& out) const
+    {
+        return position_from_residuals(quant_, predicted, in, out);
+    }
+    unsigned residual_max_bucket() const { return detail::residual_max_bucket(quant_); }
+    VertexPos storable(const Eigen::Vector3f& p) const { return storable_position(quant_, p); }
+
+private:
+    void set(Vertex v, const VertexPos& p);
+    void save(UndoEntry& e, Vertex v) const;
+    VertexPos saved(const UndoEntry& e) const;
+
+    SurfaceMesh mesh_;
+    Quantization quant_;
+    std::vector<std::array<std::int32_t, 3>> grid_;
+    std::uint32_t next_id_ = 0;
+    std::vector<Halfedge> ring_;
+};
+
+} // namespace meshres::stream::detail

@@ -1,0 +1,44 @@
+// Copyright meshres developers. MIT licence.
+#pragma once
+/// \file
+/// The order in which the writer stores the records of one level span (the
+/// op log from one level back to the next finer one, undone record by
+/// record). Only the state at the end of a span must be the builder's, so
+/// the writer may
+///  - drop a move whose position is overwritten by a later move of the same
+///    vertex, or whose vertex a later collapse removes, within the span;
+///  - reorder records that commute. Two records commute when neither
+///    changes a vertex whose neighbourhood the other reads or changes
+///    (the sets below), so every order that keeps each such pair in log
+///    order reaches the same mesh. Records get the earliest "wave" after
+///    every record they conflict with; inside a wave all commute, and the
+///    writer sorts them by vertex number so that the numbers are small
+///    deltas.
+/// Read and changed sets, in the builder's vertex handles: a vertex split of
+/// k reads k's closed ring and changes k, the new vertex and its ring; a
+/// collapse of v reads and changes v's closed ring; a flip its four
+/// vertices; a move its vertex.
+
+#include "core/oplog/op_log.h"
+#include "core/surface_mesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace meshres::stream::detail {
+
+struct ScheduledRecord
+{
+    std::size_t log_index; ///< the op log record this undoes
+    std::uint32_t wave;    ///< records of one wave commute
+};
+
+/// Schedules the span that undoes log records [stop, from). `run` is the
+/// mesh in the builder's handles at the state after record from − 1; it is
+/// left at the state before record `stop`. Returns the kept records by wave
+/// (stable within a wave: stream order).
+/// \throws InvalidArgument if a record does not fit `run`.
+std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run);
+
+} // namespace meshres::stream::detail
