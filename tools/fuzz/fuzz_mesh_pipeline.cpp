@@ -15,6 +15,7 @@
 #include "core/repair.h"
 
 #include <cstdint>
+#include <iterator>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -26,8 +27,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 {
     if (size < 1)
         return 0;
-    static const MeshFormat formats[] = {MeshFormat::obj, MeshFormat::off, MeshFormat::ply, MeshFormat::stl};
-    const MeshFormat format = formats[data[0] % 4];
+    static const MeshFormat formats[] = {MeshFormat::obj,  MeshFormat::off, MeshFormat::ply, MeshFormat::stl,
+                                         MeshFormat::gltf, MeshFormat::glb, MeshFormat::drc};
+    const MeshFormat format = formats[data[0] % std::size(formats)];
     const std::string_view bytes(reinterpret_cast<const char*>(data + 1), size - 1);
     try
     {
