@@ -255,16 +255,25 @@ TEST_SUITE("export")
         CHECK(cli("export " + in + " --levels 1,x", e).code != 0);
         CHECK(cli("export " + in + " --format fbx", e).code != 0);
         CHECK(cli("export " + in + " --draco-position-bits 0", e).code != 0);
-        CHECK(cli("export " + fandisk_stream().string() + " --out-dir " + (e / "nope").string(), e).code != 0);
         const fs::path bad = e / "bad.mrs";
         spit(bad, "MRES garbage");
-        const Run r = cli("export " + bad.string() + " --out-dir " + e.string(), e);
+        const Run r = cli("export " + bad.string() + " --out-dir " + (e / "new").string(), e);
         CHECK(r.code != 0);
         CHECK(r.err.find("bad.mrs") != std::string::npos);
         for (const auto& entry : fs::directory_iterator(e)) {
             const std::string f = entry.path().filename().string();
             CHECK_MESSAGE((f == "stdout.txt" || f == "stderr.txt" || f == "bad.mrs"), f);
         }
+    }
+
+    TEST_CASE("--out-dir is created when missing, after the stream was read")
+    {
+        const fs::path e = test::scratch_dir("export_mkdir");
+        const fs::path d = e / "a" / "b";
+        const Run r = cli("export " + fandisk_stream().string() + " --out-dir " + d.string() + " -q --levels 1", e);
+        CHECK(r.code == 0);
+        CHECK(fs::exists(d / "level_1.glb"));
+        CHECK(fs::exists(d / "lods.glb"));
     }
 
     TEST_CASE("exports are byte-identical run to run")

@@ -60,11 +60,12 @@ int run_export(const ExportArgs& a)
     if (a.draco_options.compression_level < 0 || a.draco_options.compression_level > 10)
         throw InvalidArgument("--draco-level must be 0..10");
     const std::vector<unsigned> wanted = parse_level_list(a.levels);
-    std::error_code ec;
-    if (!std::filesystem::is_directory(a.out_dir, ec))
-        throw InvalidArgument(a.out_dir + ": --out-dir must be an existing directory");
-
     const std::vector<ExportLevel> levels = read_stream_levels(a.input, wanted);
+    // Created only once the stream has been read: a bad input leaves nothing behind.
+    std::error_code ec;
+    std::filesystem::create_directories(a.out_dir, ec);
+    if (ec || !std::filesystem::is_directory(a.out_dir))
+        throw OutputError("cannot create directory " + a.out_dir + (ec ? ": " + ec.message() : ""));
     const std::vector<ExportedFile> files = export_levels(a.out_dir, levels, o);
     if (!a.quiet)
         for (const ExportedFile& f : files)
@@ -81,7 +82,7 @@ Command add_export(CLI::App& app)
     CLI::App* sub = app.add_subcommand(
         "export", "Export a stream's levels as glTF/GLB/Draco files and an MSFT_lod bundle (lods.glb)");
     sub->add_option("input", args->input, "Stream (.mrs)")->required();
-    sub->add_option("--out-dir", args->out_dir, "Existing output directory")->required();
+    sub->add_option("--out-dir", args->out_dir, "Output directory (created if missing)")->required();
     sub->add_option("--levels", args->levels, "all, or a comma list of levels (0 = finest)")->capture_default_str();
     sub->add_option("--format", args->formats, "Per-level files: comma list of glb, gltf (+ .bin), drc")
         ->capture_default_str();
