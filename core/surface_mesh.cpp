@@ -252,6 +252,19 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Vertex vl, Vertex vr, const Eigen::V
 {
     const Halfedge hl = vl.is_valid() ? find_halfedge(v1, vl) : Halfedge();
     const Halfedge hr = vr.is_valid() ? find_halfedge(v1, vr) : Halfedge();
+    if ((vl.is_valid() && !hl.is_valid()) || (vr.is_valid() && !hr.is_valid()))
+        throw InvalidArgument("vertex_split: a wing is not a neighbour of the kept vertex");
+    return vertex_split(v1, hl, hr, p0, reuse);
+}
+
+Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eigen::Vector3f& p0, Vertex reuse)
+{
+    const Vertex vl = hl.is_valid() ? to_vertex(hl) : Vertex();
+    const Vertex vr = hr.is_valid() ? to_vertex(hr) : Vertex();
+    // The split keeps every hole, so only a wing on the boundary may need a
+    // new outgoing boundary halfedge (walking an interior wing's ring for
+    // one costs cache misses on large meshes).
+    const bool boundary_wing[2] = {vl.is_valid() && is_boundary(vl), vr.is_valid() && is_boundary(vr)};
     const Halfedge hb = halfedge(v1); // the boundary halfedge when a wing is missing
     // The halfedges that move to the new vertex: clockwise after hr (or from
     // the boundary gap) up to hl (or the boundary gap), exclusive.
@@ -345,9 +358,10 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Vertex vl, Vertex vr, const Eigen::V
     adjust_outgoing_halfedge(v0);
     vhe_[v1.idx] = opposite(e0).idx;
     adjust_outgoing_halfedge(v1);
-    for (const Vertex w : {vl, vr})
-        if (w.is_valid())
-            adjust_outgoing_halfedge(w);
+    if (boundary_wing[0])
+        adjust_outgoing_halfedge(vl);
+    if (boundary_wing[1])
+        adjust_outgoing_halfedge(vr);
     return v0;
 }
 

@@ -148,6 +148,13 @@ public:
     /// \throws InvalidArgument when the wings do not bound a fan of kept.
     Vertex vertex_split(Vertex kept, Vertex wing_left, Vertex wing_right, const Eigen::Vector3f& position,
                         Vertex reuse = Vertex());
+    /// vertex_split with the wings given as kept's outgoing halfedges
+    /// towards them (invalid: that side is a boundary), which saves the two
+    /// searches when the caller walked kept's ring already.
+    /// \pre to_left, to_right leave kept; at least one is valid.
+    /// \throws InvalidArgument when they do not bound a fan of kept.
+    Vertex vertex_split(Vertex kept, Halfedge to_left, Halfedge to_right, const Eigen::Vector3f& position,
+                        Vertex reuse = Vertex());
 
     /// Splits edge e at point p: one new vertex, and two new faces (one on a
     /// boundary edge). The new vertex's outgoing halfedge is returned,

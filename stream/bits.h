@@ -34,7 +34,7 @@ inline void put_varint(std::string& s, std::uint64_t v)
 class BitWriter
 {
 public:
-    void put(std::uint64_t v, unsigned n) // n <= 57
+    void put(std::uint64_t v, unsigned n) // n <= 56
     {
         acc_ |= v << fill_;
         fill_ += n;
@@ -68,14 +68,29 @@ class BitReader
 public:
     BitReader() = default;
     BitReader(const std::uint8_t* p, std::size_t n) : p_(p), end_(p + n) {}
-    std::uint64_t get(unsigned n) // n <= 57
+    std::uint64_t get(unsigned n) // n <= 56
     {
-        while (fill_ < n)
+        if (fill_ < n)
         {
-            if (p_ == end_)
-                return ok = false, 0;
-            acc_ |= std::uint64_t(*p_++) << fill_;
-            fill_ += 8;
+            if (end_ - p_ >= 8)
+            {
+                // Refill whole bytes at once: up to 63 bits buffered.
+                std::uint64_t w;
+                std::memcpy(&w, p_, 8);
+                acc_ |= w << fill_;
+                const unsigned take = (63 - fill_) >> 3;
+                p_ += take;
+                fill_ += take * 8;
+                acc_ &= (std::uint64_t(1) << fill_) - 1;
+            }
+            else
+                while (fill_ < n)
+                {
+                    if (p_ == end_)
+                        return ok = false, 0;
+                    acc_ |= std::uint64_t(*p_++) << fill_;
+                    fill_ += 8;
+                }
         }
         const std::uint64_t v = n == 0 ? 0 : acc_ & ((std::uint64_t(1) << n) - 1);
         acc_ = n >= 64 ? 0 : acc_ >> n;

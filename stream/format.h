@@ -41,7 +41,8 @@ enum : std::uint8_t
     kBlockEndsLevel = 1, ///< the state after this block is a whole level
 };
 
-/// Refinement record types (the `types` section holds one byte per record).
+/// Refinement record types (the `types` section holds one byte per record:
+/// the type, with kRunStart set when the record starts a run).
 enum class RecordType : std::uint8_t
 {
     vertex_split = 1,  ///< undoes a collapse
@@ -50,11 +51,15 @@ enum class RecordType : std::uint8_t
     move = 4,
 };
 
+/// Top bit of a type byte: the record's first vertex is absolute, not a gap
+/// from the previous record's.
+inline constexpr std::uint8_t kRunStart = 0x80;
+
 /// Sections of a refinement block's payload, in stored order.
 enum RefinementSection : unsigned
 {
     kSecTypes,      ///< u8 per record
-    kSecCenters,    ///< bucket per record: zigzag delta of the record's first vertex
+    kSecCenters,    ///< bucket per record: the record's first vertex, or its gap from the previous one
     kSecWingLeft,   ///< varint per vertex split
     kSecWingRight,  ///< varint per vertex split
     kSecRingOther,  ///< varint per collapse and flip

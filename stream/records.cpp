@@ -11,8 +11,8 @@ namespace meshres::stream::detail {
 
 namespace {
 
-// Bucket bound of a center delta: vertex numbers are 32-bit.
-constexpr unsigned kCenterBucket = 34;
+// Bucket bound of a first vertex (or gap): vertex numbers are 32-bit.
+constexpr unsigned kCenterBucket = 32;
 
 // The right wing relative to the left one: splits mostly cut a ring in
 // halves, so the offset is coded around half the valence.
@@ -29,10 +29,16 @@ std::uint64_t wing_right_code(int il, int ir, int n)
 
 RecordEncoder::RecordEncoder() : sec_(kRefinementSections) {}
 
-void RecordEncoder::put_center(Vertex v)
+void RecordEncoder::put_head(RecordType type, Vertex v)
 {
-    put_bucket(sec_[kSecCenters], raw_, zigzag(std::int64_t(v.idx) - std::int64_t(prev_center_)));
+    // Inside a wave the writer sorts records by type and first vertex: a
+    // run of one type has increasing first vertices, coded as gaps. The
+    // type byte's top bit starts a new run, whose first vertex is absolute.
+    const bool run = count_ > 0 && type == prev_type_ && v.idx > prev_center_;
+    sec_[kSecTypes].push_back(char(std::uint8_t(type) | (run ? 0 : kRunStart)));
+    put_bucket(sec_[kSecCenters], raw_, run ? v.idx - prev_center_ - 1 : v.idx);
     prev_center_ = v.idx;
+    prev_type_ = type;
     ++count_;
 }
 
@@ -69,8 +75,7 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     const int il = wl.is_valid() ? ring_index(m, kept, wl) : -1;
     const int ir = wr.is_valid() ? ring_index(m, kept, wr) : -1;
     m.ring(kept);
-    sec_[kSecTypes].push_back(char(RecordType::vertex_split));
-    put_center(kept);
+    put_head(RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
     const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos);
@@ -88,8 +93,7 @@ void RecordEncoder::collapse(ReplayMesh& m, Vertex removed, Vertex into)
     const Halfedge h = m.ring(removed)[std::size_t(i)];
     if (!m.mesh().is_collapse_ok(h))
         throw InvalidArgument("stream: a collapse is not allowed here");
-    sec_[kSecTypes].push_back(char(RecordType::edge_collapse));
-    put_center(removed);
+    put_head(RecordType::edge_collapse, removed);
     put_varint(sec_[kSecRingOther], std::uint64_t(i));
     m.collapse(h, nullptr);
 }
@@ -102,8 +106,7 @@ void RecordEncoder::flip(ReplayMesh& m, Vertex a, Vertex b)
     const Edge e = SurfaceMesh::edge(m.ring(a)[std::size_t(i)]);
     if (!m.mesh().is_flip_ok(e))
         throw InvalidArgument("stream: a flip is not allowed here");
-    sec_[kSecTypes].push_back(char(RecordType::flip));
-    put_center(a);
+    put_head(RecordType::flip, a);
     put_varint(sec_[kSecRingOther], std::uint64_t(i));
     m.flip(e, nullptr);
 }
@@ -112,8 +115,7 @@ void RecordEncoder::move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p)
 {
     if (!m.is_live(v.idx))
         throw InvalidArgument("stream: a move does not fit the mesh");
-    sec_[kSecTypes].push_back(char(RecordType::move));
-    put_center(v);
+    put_head(RecordType::move, v);
     const VertexPos pv = m.storable(p);
     put_position(kSecMovePos, m, pv, m.position(v));
     m.move(v, pv, nullptr);
@@ -125,6 +127,7 @@ std::vector<std::string> RecordEncoder::take()
     std::vector<std::string> out(kRefinementSections);
     out.swap(sec_);
     prev_center_ = 0;
+    prev_type_ = RecordType::move;
     count_ = 0;
     return out;
 }
@@ -156,9 +159,11 @@ bool RecordDecoder::read(Fields& f, std::string& why)
 {
     if (remaining_ == 0)
         return why = "no record left in the block", false;
-    f.type = RecordType(sec_[kSecTypes].u8());
-    const std::int64_t center = prev_center_ + unzigzag(get_bucket(sec_[kSecCenters], raw_, kCenterBucket));
-    if (center < 0 || center > std::int64_t(Vertex::invalid_index) - 1)
+    const std::uint8_t head = sec_[kSecTypes].u8();
+    f.type = RecordType(head & ~kRunStart);
+    const std::uint64_t code = get_bucket(sec_[kSecCenters], raw_, kCenterBucket);
+    const std::int64_t center = (head & kRunStart) ? std::int64_t(code) : prev_center_ + 1 + std::int64_t(code);
+    if (center > std::int64_t(Vertex::invalid_index) - 1)
         return why = "bad vertex number", false;
     f.center = std::uint64_t(center);
     auto residuals = [&](unsigned section, std::uint64_t* out) {
@@ -183,9 +188,20 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     default:
         return why = "unknown record type " + std::to_string(int(f.type)), false;
     }
-    for (const ByteCursor& c : sec_)
-        if (!c.ok)
-            return why = "truncated or corrupt record fields", false;
+    bool ok = sec_[kSecTypes].ok && sec_[kSecCenters].ok;
+    switch (f.type)
+    {
+    case RecordType::vertex_split:
+        ok = ok && sec_[kSecWingLeft].ok && sec_[kSecWingRight].ok && sec_[kSecNewPos].ok && sec_[kSecKeptPos].ok;
+        break;
+    case RecordType::move:
+        ok = ok && sec_[kSecMovePos].ok;
+        break;
+    default:
+        ok = ok && sec_[kSecRingOther].ok;
+    }
+    if (!ok)
+        return why = "truncated or corrupt record fields", false;
     if (!raw_.ok)
         return why = "truncated raw bits", false;
     prev_center_ = center;

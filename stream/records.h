@@ -36,13 +36,14 @@ public:
     std::vector<std::string> take();
 
 private:
-    void put_center(Vertex v);
+    void put_head(RecordType type, Vertex first);
     int ring_index(ReplayMesh& m, Vertex center, Vertex other) const;
     void put_position(unsigned section, const ReplayMesh& m, const VertexPos& actual, const VertexPos& predicted);
 
     std::vector<std::string> sec_;
     BitWriter raw_;
     std::uint32_t prev_center_ = 0, count_ = 0;
+    RecordType prev_type_ = RecordType::move;
 };
 
 /// Reads the records of one block. The sections must outlive it.

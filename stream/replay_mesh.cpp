@@ -63,14 +63,16 @@ bool position_from_residuals(const Quantization& q, const VertexPos& predicted, 
 {
     if (q.enabled())
     {
-        // Predictions and residuals are bounded by 2^40: no overflow.
-        if (predicted.q.cwiseAbs().maxCoeff() > (std::int64_t(1) << 40))
-            return false;
+        // Predictions lie within [-2^32, 2^32] and residuals below 2^40: no overflow.
+        const std::int64_t hi = q.max_coordinate();
         for (int k = 0; k < 3; ++k)
-            out.q[k] = predicted.q[k] + unzigzag(in[k]);
-        if (!q.in_range(out.q))
-            return false;
-        out.p = q.to_position(out.q);
+        {
+            const std::int64_t v = predicted.q[k] + unzigzag(in[k]);
+            if (v < 0 || v > hi)
+                return false;
+            out.q[k] = v;
+            out.p[k] = float(q.origin[k] + double(v) * q.step);
+        }
         return true;
     }
     for (int k = 0; k < 3; ++k)
@@ -91,6 +93,17 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
             for (int k = 0; k < 3; ++k)
                 grid_[i][k] = std::int32_t(grid[i][k]);
     }
+}
+
+void ReplayMesh::reserve(std::size_t vertices, std::size_t faces)
+{
+    // Deleted elements stay in the arrays: a vertex split adds three edges
+    // and two faces whatever the counts, so reserve by what gets added.
+    const std::size_t added = vertices > mesh_.n_vertices() ? vertices - mesh_.n_vertices() : 0;
+    mesh_.reserve(mesh_.vertices_size() + added, mesh_.edges_size() + 3 * added,
+                  std::max(faces, mesh_.faces_size() + 2 * added));
+    if (quant_.enabled())
+        grid_.reserve(mesh_.vertices_size() + added);
 }
 
 VertexPos ReplayMesh::position(Vertex v) const
@@ -140,82 +153,119 @@ VertexPos ReplayMesh::saved(const UndoEntry& e) const
 
 std::span<const Halfedge> ReplayMesh::ring(Vertex v)
 {
-    ring_.clear();
+    ring_n_ = 0;
     const Halfedge h0 = mesh_.halfedge(v);
     if (!h0.is_valid())
         return {};
-    std::size_t start = 0;
+    // Raw writes into buffers that only grow: this walk is the hot loop of replay.
+    std::size_t n = 0, start = 0, cap = ring_.size();
+    Halfedge* hs = ring_.data();
+    std::uint32_t* ids = ring_ids_.data();
     std::uint32_t smallest = Vertex::invalid_index;
     Halfedge h = h0;
     do
     {
+        if (n == cap)
+        {
+            if (n > mesh_.halfedges_size())
+                break; // not a ring: a corrupt mesh cannot get here, but never loop forever
+            cap = std::max<std::size_t>(64, 2 * cap);
+            ring_.resize(cap);
+            ring_ids_.resize(cap);
+            hs = ring_.data();
+            ids = ring_ids_.data();
+        }
         const std::uint32_t w = mesh_.to_vertex(h).idx;
         if (w < smallest)
         {
             smallest = w;
-            start = ring_.size();
+            start = n;
         }
-        ring_.push_back(h);
+        hs[n] = h;
+        ids[n] = w;
+        ++n;
         h = mesh_.cw_rotated(h);
-    } while (h != h0 && ring_.size() <= mesh_.halfedges_size());
+    } while (h != h0);
     // A boundary vertex stores its boundary halfedge: that is the start.
-    if (!mesh_.is_boundary(v) && start != 0)
-        std::rotate(ring_.begin(), ring_.begin() + std::ptrdiff_t(start), ring_.end());
-    return ring_;
+    if (start != 0 && !mesh_.is_boundary(v))
+    {
+        std::rotate(hs, hs + start, hs + n);
+        std::rotate(ids, ids + start, ids + n);
+    }
+    ring_n_ = n;
+    return {hs, n};
 }
 
 VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
 {
-    const int n = int(ring_.size());
-    // Which ring indices move to the new vertex (see SurfaceMesh::vertex_split).
-    auto moves = [&](int i) {
-        if (il >= 0 && ir >= 0)
-        {
-            const int d = (i - ir + n) % n;
-            return d > 0 && d < (il - ir + n) % n;
-        }
-        if (ir < 0)
-            return i < il;
-        return i > ir;
-    };
+    const int n = int(ring_n_);
+    const std::uint32_t* ids = ring_ids_.data();
+    // The ring indices that move to the new vertex (SurfaceMesh::vertex_split):
+    // `count` of them, clockwise from `first`.
+    int first, count;
+    if (il >= 0 && ir >= 0)
+    {
+        first = ir + 1 == n ? 0 : ir + 1;
+        count = (il - ir - 1 + n) % n;
+    }
+    else if (ir < 0)
+    {
+        first = 0;
+        count = il;
+    }
+    else
+    {
+        first = ir + 1;
+        count = n - ir - 1;
+    }
+    const int stay = n - count - (il >= 0) - (ir >= 0);
     const VertexPos c = position(kept);
     VertexPos r;
     if (quant_.enabled())
     {
-        GridPoint sum[2] = {GridPoint::Zero(), GridPoint::Zero()};
-        std::int64_t count[2] = {0, 0};
+        std::int64_t all[3] = {0, 0, 0}, go[3] = {0, 0, 0};
         for (int i = 0; i < n; ++i)
         {
-            if (i == il || i == ir)
-                continue;
-            const int side = moves(i) ? 1 : 0;
-            const auto& g = grid_[mesh_.to_vertex(ring_[std::size_t(i)]).idx];
-            sum[side] += GridPoint(g[0], g[1], g[2]);
-            ++count[side];
+            const auto& g = grid_[ids[i]];
+            all[0] += g[0];
+            all[1] += g[1];
+            all[2] += g[2];
+        }
+        for (int j = 0, i = first; j < count; ++j, i = i + 1 == n ? 0 : i + 1)
+        {
+            const auto& g = grid_[ids[i]];
+            go[0] += g[0];
+            go[1] += g[1];
+            go[2] += g[2];
         }
         for (int k = 0; k < 3; ++k)
         {
-            const std::int64_t stay = count[0] ? floor_div(sum[0][k], count[0]) : c.q[k];
-            const std::int64_t go = count[1] ? floor_div(sum[1][k], count[1]) : c.q[k];
-            r.q[k] = c.q[k] + floor_div(3 * (go - stay), 16);
+            std::int64_t rest = all[k] - go[k];
+            if (il >= 0)
+                rest -= grid_[ids[il]][k];
+            if (ir >= 0)
+                rest -= grid_[ids[ir]][k];
+            const std::int64_t m_stay = stay ? floor_div(rest, stay) : c.q[k];
+            const std::int64_t m_go = count ? floor_div(go[k], count) : c.q[k];
+            r.q[k] = c.q[k] + floor_div(3 * (m_go - m_stay), 16);
         }
         r.p = quant_.to_position(r.q);
         return r;
     }
-    Eigen::Vector3d sum[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-    int count[2] = {0, 0};
-    for (int i = 0; i < n; ++i)
+    // Lossless: sums in ring order (floating point addition is not associative).
+    Eigen::Vector3d go = Eigen::Vector3d::Zero(), rest = Eigen::Vector3d::Zero();
+    for (int j = 0, i = first; j < count; ++j, i = i + 1 == n ? 0 : i + 1)
+        go += mesh_.point(Vertex(ids[i]));
+    for (int j = 0, i = first + count; j < stay + (il >= 0) + (ir >= 0); ++j, ++i)
     {
-        if (i == il || i == ir)
-            continue;
-        const int side = moves(i) ? 1 : 0;
-        sum[side] += mesh_.point(mesh_.to_vertex(ring_[std::size_t(i)]));
-        ++count[side];
+        const int at = i % n;
+        if (at != il && at != ir)
+            rest += mesh_.point(Vertex(ids[at]));
     }
     const Eigen::Vector3d p = c.p.cast<double>();
-    const Eigen::Vector3d stay = count[0] ? Eigen::Vector3d(sum[0] / count[0]) : p;
-    const Eigen::Vector3d go = count[1] ? Eigen::Vector3d(sum[1] / count[1]) : p;
-    r.p = (p + 0.1875 * (go - stay)).cast<float>();
+    const Eigen::Vector3d m_stay = stay ? Eigen::Vector3d(rest / stay) : p;
+    const Eigen::Vector3d m_go = count ? Eigen::Vector3d(go / count) : p;
+    r.p = (p + 0.1875 * (m_go - m_stay)).cast<float>();
     return r;
 }
 
@@ -236,13 +286,13 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos) const
 Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, const VertexPos& kept_pos,
                          std::vector<UndoEntry>* journal)
 {
-    const Vertex wl = il >= 0 ? mesh_.to_vertex(ring_[std::size_t(il)]) : Vertex();
-    const Vertex wr = ir >= 0 ? mesh_.to_vertex(ring_[std::size_t(ir)]) : Vertex();
+    const Halfedge hl = il >= 0 ? ring_[std::size_t(il)] : Halfedge();
+    const Halfedge hr = ir >= 0 ? ring_[std::size_t(ir)] : Halfedge();
     UndoEntry e{RecordType::vertex_split, kept.idx, 0, 0, 0, {}};
     save(e, kept);
     // A vertex number freed by undoing this split is taken again.
     const Vertex reuse = next_id_ < mesh_.vertices_size() ? Vertex(next_id_) : Vertex();
-    const Vertex nv = mesh_.vertex_split(kept, wl, wr, new_pos.p, reuse);
+    const Vertex nv = mesh_.vertex_split(kept, hl, hr, new_pos.p, reuse);
     if (journal)
         journal->push_back(e);
     ++next_id_;

@@ -59,6 +59,9 @@ public:
     /// \throws InvalidArgument when the base is not a manifold mesh.
     void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization);
 
+    /// Room for this many vertices and faces, so that replay does not reallocate.
+    void reserve(std::size_t vertices, std::size_t faces);
+
     const SurfaceMesh& mesh() const { return mesh_; }
     const Quantization& quantization() const { return quant_; }
     bool quantized() const { return quant_.enabled(); }
@@ -126,7 +129,9 @@ private:
     Quantization quant_;
     std::vector<std::array<std::int32_t, 3>> grid_;
     std::uint32_t next_id_ = 0;
-    std::vector<Halfedge> ring_;
+    std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries
+    std::vector<std::uint32_t> ring_ids_; // to_vertex of ring_, same order
+    std::size_t ring_n_ = 0;
 };
 
 } // namespace meshres::stream::detail

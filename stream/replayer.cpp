@@ -81,6 +81,15 @@ bool Replayer::index(std::string& why)
         return why = error_.empty() ? "no base block" : error_, false;
     available_ = records;
     reset_to_base(); // throws InputError when the base does not decode
+    // Room for the largest state the block headers announce, within what
+    // the records present could reach and a multiple of the file's size
+    // (headers are not trusted with allocations).
+    std::uint64_t most = mesh_.mesh().n_vertices();
+    for (const BlockInfo& b : blocks_)
+        most = std::max<std::uint64_t>(most, b.vertices);
+    most = std::min(most, mesh_.mesh().n_vertices() + std::min<std::uint64_t>(records, 4 * bytes_.size()));
+    reserved_vertices_ = std::size_t(most);
+    mesh_.reserve(reserved_vertices_, 0);
     return true;
 }
 
@@ -96,6 +105,8 @@ void Replayer::reset_to_base()
     position_ = 0;
     journal_.clear();
     open_ = std::size_t(-1);
+    if (reserved_vertices_)
+        mesh_.reserve(reserved_vertices_, 0);
 }
 
 std::size_t Replayer::block_of(std::uint64_t record) const

@@ -93,6 +93,7 @@ private:
     std::vector<BlockInfo> blocks_;
     std::string error_;
     std::uint64_t available_ = 0, position_ = 0;
+    std::size_t reserved_vertices_ = 0;
     detail::ReplayMesh mesh_;
     std::vector<detail::UndoEntry> journal_; // undoes records [position_ − size, position_)
     // The block being decoded and the record its decoder is at.

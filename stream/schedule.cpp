@@ -63,8 +63,12 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
 {
     const auto& recs = log.records();
     const std::vector<std::uint8_t> keep = moves_to_keep(recs, stop, from, run.vertices_size());
-    // Latest wave that changed (written) or read-or-changed (touched) each vertex.
-    std::vector<std::uint32_t> written(run.vertices_size(), 0), touched(run.vertices_size(), 0);
+    // Latest wave that changed the connectivity around each vertex
+    // (written), that read or changed it (touched), and that wrote its
+    // position, created or removed it (placed). Connectivity does not depend
+    // on positions, so a move conflicts only through `placed`.
+    std::vector<std::uint32_t> written(run.vertices_size(), 0), touched(run.vertices_size(), 0),
+        placed(run.vertices_size(), 0);
     std::vector<std::uint32_t> reads, writes;
     auto closed_ring = [&](Vertex c, std::vector<std::uint32_t>& out) {
         out.push_back(c.idx);
@@ -76,23 +80,27 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         const OpRecord& r = recs[i];
         reads.clear();
         writes.clear();
+        // Vertices whose position the record writes, or that it creates or removes.
+        Vertex place[2];
         switch (r.kind)
         {
         case OpKind::collapse: // stream: split r.a, new vertex r.v
             closed_ring(r.a, reads);
             reads.push_back(r.v.idx);
+            place[0] = r.a;
+            place[1] = r.v;
             break;
         case OpKind::split: // stream: collapse r.v into r.b
             closed_ring(r.v, reads);
             writes = reads;
+            place[0] = r.v;
             break;
         case OpKind::flip:
             reads = {r.a.idx, r.b.idx, r.c.idx, r.d.idx};
             writes = reads;
             break;
         case OpKind::move:
-            reads = {r.v.idx};
-            writes = reads;
+            place[0] = r.v;
             break;
         }
         log.revert(run, i, i + 1);
@@ -103,18 +111,25 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         }
         if (r.kind == OpKind::move && !keep[i - stop])
             continue;
-        const std::size_t need = std::max(*std::max_element(reads.begin(), reads.end()),
-                                          *std::max_element(writes.begin(), writes.end())) + 1;
-        if (need > written.size())
+        std::size_t need = std::max(place[0].is_valid() ? place[0].idx : 0u, place[1].is_valid() ? place[1].idx : 0u);
+        for (const std::uint32_t v : reads)
+            need = std::max<std::size_t>(need, v);
+        for (const std::uint32_t v : writes)
+            need = std::max<std::size_t>(need, v);
+        if (need >= written.size())
         {
-            written.resize(need, 0);
-            touched.resize(need, 0);
+            written.resize(need + 1, 0);
+            touched.resize(need + 1, 0);
+            placed.resize(need + 1, 0);
         }
         std::uint32_t wave = 0;
         for (const std::uint32_t v : reads)
             wave = std::max(wave, written[v]);
         for (const std::uint32_t v : writes)
             wave = std::max(wave, touched[v]);
+        for (const Vertex v : place)
+            if (v.is_valid())
+                wave = std::max(wave, placed[v.idx]);
         ++wave;
         for (const std::uint32_t v : writes)
             written[v] = wave;
@@ -122,6 +137,9 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             touched[v] = std::max(touched[v], wave);
         for (const std::uint32_t v : writes)
             touched[v] = std::max(touched[v], wave);
+        for (const Vertex v : place)
+            if (v.is_valid())
+                placed[v.idx] = wave;
         out.push_back({i, wave});
     }
     std::stable_sort(out.begin(), out.end(),

@@ -17,7 +17,10 @@
 /// Read and changed sets, in the builder's vertex handles: a vertex split of
 /// k reads k's closed ring and changes k, the new vertex and its ring; a
 /// collapse of v reads and changes v's closed ring; a flip its four
-/// vertices; a move its vertex.
+/// vertices. Positions are a separate resource: a split places k and the
+/// new vertex, a collapse removes v, a move places its vertex; two records
+/// that place the same vertex conflict. Connectivity never depends on
+/// positions, so a move conflicts with nothing else.
 
 #include "core/oplog/op_log.h"
 #include "core/surface_mesh.h"

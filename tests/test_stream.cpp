@@ -333,7 +333,7 @@ TEST_SUITE("stream")
                 std::string why;
                 REQUIRE(stream::detail::parse_block_header(at, bh, why));
                 std::vector<std::string> sec;
-                const unsigned count = b == 0 ? stream::kBaseSections : stream::kRefinementSections;
+                const unsigned count = b == 0 ? unsigned(stream::kBaseSections) : unsigned(stream::kRefinementSections);
                 REQUIRE(stream::detail::unpack_sections(at + stream::kBlockHeaderSize, bh.stored_size, bh.raw_size,
                                                         count, sec, why));
                 std::size_t s = rng() % sec.size();
@@ -488,9 +488,11 @@ TEST_SUITE("stream")
         for (int i = 0; i < 20; ++i)
         {
             const double l = fine * std::pow(coarse / fine, (i + 0.5) / 20.0);
-            const fs::path out = d / ("r" + std::to_string(i) + ".ply");
-            REQUIRE(run_cli("extract " + mrs + " -o " + out.string() + " --resolution " + std::to_string(l) + " -q", d)
-                        .code == 0);
+            fs::path out = d / "r";
+            out += std::to_string(i) + ".ply";
+            std::string args = "extract " + mrs + " -o " + out.string();
+            args += " --resolution " + std::to_string(l) + " -q";
+            REQUIRE(run_cli(args, d).code == 0);
             const double got = edge_length_stats(read_mesh(out)).median;
             CAPTURE(l);
             CAPTURE(got);

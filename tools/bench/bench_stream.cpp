@@ -1,17 +1,17 @@
 // Copyright meshres developers. MIT licence.
-// Stream benchmark, per mesh: hierarchy build seconds next to one normalize
-// pass, stream bytes and bits per input vertex (lossless), draco_encoder
-// -qp 14 -cl 7 on the finest level (when the draco tools are installed),
-// replay records per second (median of 5), and extract-to-level-0 time next
-// to reading the same level from binary PLY.
+// Stream benchmark, per mesh: hierarchy build and encode seconds; stream
+// bytes and bits per finest vertex, lossless and quantized to 14 bits, next
+// to draco_encoder -qp 14 -cl 7 on the finest level (the input); replay
+// records per second (median of 5); and extract-to-level-0 from the .mrs
+// file next to reading the same level from binary PLY.
 //
-//   bench_stream [--data DIR] [--levels K] [--triangles N]
+//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--triangles N] [--repeat N]
 
 #include "core/hierarchy/hierarchy.h"
 #include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
-#include "core/normalize/normalizer.h"
 #include "core/repair.h"
+#include "stream/replayer.h"
 #include "stream/stream.h"
 #include "tools/generators/generators.h"
 
@@ -21,8 +21,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 using namespace meshres;
 namespace fs = std::filesystem;
@@ -48,65 +52,82 @@ double median_seconds(int n, F&& f)
     return t[t.size() / 2];
 }
 
+// draco_encoder at -qp 14 -cl 7 on `m` written as PLY; -1 when it is not installed.
 long draco_bytes(const IndexedMesh& m, const fs::path& dir)
 {
     const fs::path ply = dir / "draco_in.ply", drc = dir / "draco_out.drc";
+    fs::remove(drc);
     write_mesh(ply, m);
-    const std::string cmd = "draco_encoder -i " + ply.string() + " -o " + drc.string() + " -qp 14 -cl 7 > /dev/null 2>&1";
+    const std::string cmd =
+        "draco_encoder -i " + ply.string() + " -o " + drc.string() + " -qp 14 -cl 7 > /dev/null 2>&1";
     if (std::system(cmd.c_str()) != 0 || !fs::exists(drc))
         return -1;
     return long(fs::file_size(drc));
 }
 
-void bench(const std::string& name, const IndexedMesh& in, unsigned levels, const fs::path& tmp)
+struct Options
+{
+    unsigned levels = 4, rounds = 5;
+    int repeat = 5;
+};
+
+double replay_rate(const std::string& bytes, int repeat)
+{
+    std::uint64_t records = 0;
+    const double t = median_seconds(repeat, [&] {
+        stream::Decoder d;
+        d.feed(bytes.data(), bytes.size());
+        records = d.records_applied();
+    });
+    return double(records) / t;
+}
+
+void bench(const std::string& name, const IndexedMesh& in, const Options& opt, const fs::path& tmp)
 {
     HierarchyOptions o;
     o.resolution = 2 * edge_length_stats(in).median;
     o.spread = 0.5 * o.resolution;
     o.max_shape_change = 0.001 * bbox_diagonal(in);
-    o.max_levels = levels;
+    o.max_levels = opt.levels;
     o.measure_hausdorff = false;
-
-    NormalizeOptions no = o.normalize;
-    no.resolution = o.resolution;
-    no.spread = o.spread;
-    no.max_shape_change = o.max_shape_change;
-    const double t_norm = median_seconds(1, [&] {
-        SurfaceMesh m = build_surface_mesh(in);
-        normalize(m, no);
-    });
+    o.normalize.rounds = opt.rounds;
     Hierarchy h;
     const double t_build = median_seconds(1, [&] { h = build_hierarchy(in, o); });
-    std::string bytes;
-    const double t_encode = median_seconds(1, [&] { bytes = stream::encode(h); });
-    const stream::Decoder full = [&] {
-        stream::Decoder d;
-        d.feed(bytes.data(), bytes.size());
-        return d;
-    }();
-    const double t_replay = median_seconds(5, [&] {
-        stream::Decoder d;
-        d.feed(bytes.data(), bytes.size());
+    std::string lossless, q14;
+    const double t_encode = median_seconds(1, [&] { lossless = stream::encode(h); });
+    stream::WriteOptions wq;
+    wq.quantize_bits = 14;
+    const double t_encode_q = median_seconds(1, [&] { q14 = stream::encode(h, wq); });
+    const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
+    const double rate_lossless = replay_rate(lossless, repeat), rate_q14 = replay_rate(q14, repeat);
+
+    // Extract level 0 from the file, next to reading it from binary PLY.
+    const fs::path mrs = tmp / "s.mrs", ply = tmp / "level0.ply";
+    {
+        std::ofstream f(mrs, std::ios::binary);
+        f.write(q14.data(), std::streamsize(q14.size()));
+    }
+    stream::ReplayerOptions ro;
+    ro.undo = false;
+    IndexedMesh level0;
+    const double t_level0 = median_seconds(repeat, [&] {
+        stream::Replayer r = stream::Replayer::open(mrs, ro);
+        r.seek_level(0);
+        level0 = r.extract();
     });
-    const double t_level0 = median_seconds(5, [&] {
-        stream::Decoder d(0);
-        d.feed(bytes.data(), bytes.size());
-        volatile std::size_t f = d.mesh().n_faces();
-        (void)f;
-    });
-    const IndexedMesh level0 = extract_level(h, 0);
-    const fs::path ply = tmp / "level0.ply";
     write_mesh(ply, level0);
-    const double t_ply = median_seconds(5, [&] {
+    const double t_ply = median_seconds(repeat, [&] {
         volatile std::size_t f = read_mesh(ply).n_faces();
         (void)f;
     });
     const long drc = draco_bytes(in, tmp);
-    std::printf("%-26s %8zu %6zu %7.3f %7.3f %5.2f %9zu %7.1f %9ld %7.1f %10.2e %8.4f %8.4f\n", name.c_str(),
-                in.n_faces(), h.levels.size(), t_norm, t_build + t_encode, (t_build + t_encode) / t_norm, bytes.size(),
-                8.0 * double(bytes.size()) / double(in.n_vertices()), drc,
-                drc > 0 ? 8.0 * double(drc) / double(in.n_vertices()) : -1.0,
-                double(full.records_applied()) / t_replay, t_level0, t_ply);
+    const double v = double(in.n_vertices());
+    auto bits = [&](double bytes) { return 8.0 * bytes / v; };
+    std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %9.2e %9.2e %8.4f %8.4f\n",
+                name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
+                bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
+                drc > 0 ? bits(double(drc)) : -1.0, drc > 0 ? double(q14.size()) / double(drc) : -1.0,
+                rate_lossless, rate_q14, t_level0, t_ply);
     std::fflush(stdout);
 }
 
@@ -114,37 +135,68 @@ void bench(const std::string& name, const IndexedMesh& in, unsigned levels, cons
 
 int main(int argc, char** argv)
 {
-    std::string data = "../shared/data";
-    unsigned levels = 4;
+    std::string data = "../shared/data", samples = "samples";
+    Options opt;
     std::size_t triangles = 1'000'000;
     for (int i = 1; i + 1 < argc; i += 2)
     {
         if (!std::strcmp(argv[i], "--data"))
             data = argv[i + 1];
+        else if (!std::strcmp(argv[i], "--samples"))
+            samples = argv[i + 1];
         else if (!std::strcmp(argv[i], "--levels"))
-            levels = unsigned(std::atoi(argv[i + 1]));
+            opt.levels = unsigned(std::atoi(argv[i + 1]));
+        else if (!std::strcmp(argv[i], "--rounds"))
+            opt.rounds = unsigned(std::atoi(argv[i + 1]));
+        else if (!std::strcmp(argv[i], "--repeat"))
+            opt.repeat = std::max(1, std::atoi(argv[i + 1]));
         else if (!std::strcmp(argv[i], "--triangles"))
             triangles = std::strtoull(argv[i + 1], nullptr, 10);
     }
-    const fs::path tmp = fs::temp_directory_path() / "meshres_bench_stream";
+    const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
-    std::printf("%-26s %8s %6s %7s %7s %5s %9s %7s %9s %7s %10s %8s %8s\n", "mesh", "tris", "levels", "norm_s",
-                "build_s", "ratio", "bytes", "bits/v", "draco_B", "d_bits/v", "records/s", "level0_s", "ply_s");
-    for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks", "camel"})
+    std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
+                "-qp 14 -cl 7 on the input; records/s of a full decode; level0_s = open .mrs + replay to level 0; "
+                "ply_s = read level 0 from binary PLY\n",
+                opt.levels, opt.rounds);
+    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %9s %9s %8s %8s\n", "mesh", "tris", "lev",
+                "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v", "ratio",
+                "rec/s", "rec/s q14", "level0_s", "ply_s");
+    std::vector<std::pair<std::string, fs::path>> meshes;
+    std::set<std::string> seen;
+    for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",
+                          "blobby", "knot1", "camel"})
     {
         const fs::path p = fs::path(data) / (std::string(n) + ".off");
-        if (!fs::exists(p))
-            continue;
-        IndexedMesh m = read_mesh(p);
-        repair(m);
-        bench(n, m, levels, tmp);
+        if (fs::exists(p) && seen.insert(n).second)
+            meshes.push_back({n, p});
     }
-    gen::SphereOptions so;
-    so.bump_amplitude = 0.1f;
-    so.unevenness = 3.0f;
-    so.frequency = 1;
-    while (20ull * so.frequency * so.frequency < triangles)
-        ++so.frequency;
-    bench("generated smooth sphere", gen::make_sphere(so), levels, tmp);
+    if (fs::is_directory(samples))
+    {
+        std::vector<fs::path> files;
+        for (const auto& e : fs::directory_iterator(samples))
+            if (e.path().extension() == ".off")
+                files.push_back(e.path());
+        std::sort(files.begin(), files.end());
+        for (const fs::path& p : files)
+            if (seen.insert(p.stem().string()).second)
+                meshes.push_back({"samples/" + p.stem().string(), p});
+    }
+    for (const auto& [name, path] : meshes)
+    {
+        IndexedMesh m = read_mesh(path);
+        repair(m);
+        bench(name, m, opt, tmp);
+    }
+    if (triangles > 0)
+    {
+        gen::SphereOptions so;
+        so.bump_amplitude = 0.1f;
+        so.unevenness = 3.0f;
+        so.frequency = 1;
+        while (20ull * so.frequency * so.frequency < triangles)
+            ++so.frequency;
+        bench("generated sphere", gen::make_sphere(so), opt, tmp);
+    }
     fs::remove_all(tmp);
 }
