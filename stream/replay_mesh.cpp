@@ -9,17 +9,12 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace meshres::stream::detail {
 
 namespace {
-
-std::int64_t floor_div(std::int64_t a, std::int64_t b) // b > 0
-{
-    const std::int64_t q = a / b;
-    return q - ((a % b != 0) && (a < 0));
-}
 
 std::uint32_t float_bits(float f)
 {
@@ -186,20 +181,30 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v)
         ++n;
         h = mesh_.cw_rotated(h);
     } while (h != h0);
-    // A boundary vertex stores its boundary halfedge: that is the start.
-    if (start != 0 && !mesh_.is_boundary(v))
-    {
-        std::rotate(hs, hs + start, hs + n);
-        std::rotate(ids, ids + start, ids + n);
-    }
     ring_n_ = n;
-    return {hs, n};
+    ring_off_ = 0;
+    // A boundary vertex stores its boundary halfedge: that is the start.
+    if (start == 0 || mesh_.is_boundary(v))
+        return {hs, n};
+    // Append the entries before the start, so that the ring from the start
+    // is contiguous (cheaper than rotating a handful of elements).
+    if (n + start > cap)
+    {
+        ring_.resize(n + start);
+        ring_ids_.resize(n + start);
+        hs = ring_.data();
+        ids = ring_ids_.data();
+    }
+    std::copy(hs, hs + start, hs + n);
+    std::copy(ids, ids + start, ids + n);
+    ring_off_ = start;
+    return {hs + start, n};
 }
 
 VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
 {
     const int n = int(ring_n_);
-    const std::uint32_t* ids = ring_ids_.data();
+    const std::uint32_t* ids = ring_ids_.data() + ring_off_;
     // The ring indices that move to the new vertex (SurfaceMesh::vertex_split):
     // `count` of them, clockwise from `first`.
     int first, count;
@@ -223,6 +228,8 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
     VertexPos r;
     if (quant_.enabled())
     {
+        // Integer sums (exact in any order), then means in double, which
+        // IEEE arithmetic rounds the same everywhere: no integer divisions.
         std::int64_t all[3] = {0, 0, 0}, go[3] = {0, 0, 0};
         for (int i = 0; i < n; ++i)
         {
@@ -238,6 +245,7 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
             go[1] += g[1];
             go[2] += g[2];
         }
+        const double inv_go = count ? 1.0 / count : 0.0, inv_stay = stay ? 1.0 / stay : 0.0;
         for (int k = 0; k < 3; ++k)
         {
             std::int64_t rest = all[k] - go[k];
@@ -245,9 +253,10 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
                 rest -= grid_[ids[il]][k];
             if (ir >= 0)
                 rest -= grid_[ids[ir]][k];
-            const std::int64_t m_stay = stay ? floor_div(rest, stay) : c.q[k];
-            const std::int64_t m_go = count ? floor_div(go[k], count) : c.q[k];
-            r.q[k] = c.q[k] + floor_div(3 * (m_go - m_stay), 16);
+            const double here = double(c.q[k]);
+            const double m_stay = stay ? double(rest) * inv_stay : here;
+            const double m_go = count ? double(go[k]) * inv_go : here;
+            r.q[k] = c.q[k] + std::int64_t(std::floor(0.1875 * (m_go - m_stay)));
         }
         r.p = quant_.to_position(r.q);
         return r;
@@ -286,8 +295,8 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos) const
 Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, const VertexPos& kept_pos,
                          std::vector<UndoEntry>* journal)
 {
-    const Halfedge hl = il >= 0 ? ring_[std::size_t(il)] : Halfedge();
-    const Halfedge hr = ir >= 0 ? ring_[std::size_t(ir)] : Halfedge();
+    const Halfedge hl = il >= 0 ? ring_[ring_off_ + std::size_t(il)] : Halfedge();
+    const Halfedge hr = ir >= 0 ? ring_[ring_off_ + std::size_t(ir)] : Halfedge();
     UndoEntry e{RecordType::vertex_split, kept.idx, 0, 0, 0, {}};
     save(e, kept);
     // A vertex number freed by undoing this split is taken again.

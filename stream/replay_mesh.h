@@ -129,9 +129,9 @@ private:
     Quantization quant_;
     std::vector<std::array<std::int32_t, 3>> grid_;
     std::uint32_t next_id_ = 0;
-    std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries
+    std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries from ring_off_
     std::vector<std::uint32_t> ring_ids_; // to_vertex of ring_, same order
-    std::size_t ring_n_ = 0;
+    std::size_t ring_n_ = 0, ring_off_ = 0;
 };
 
 } // namespace meshres::stream::detail
