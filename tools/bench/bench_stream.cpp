@@ -71,13 +71,16 @@ struct Options
     int repeat = 5;
 };
 
-double replay_rate(const std::string& bytes, int repeat)
+// Records per second of a full replay through the Replayer (what a viewer
+// uses; no undo journal), index and base included.
+double replay_rate(const std::string& bytes, int repeat, std::uint64_t& records)
 {
-    std::uint64_t records = 0;
+    stream::ReplayerOptions ro;
+    ro.undo = false;
     const double t = median_seconds(repeat, [&] {
-        stream::Decoder d;
-        d.feed(bytes.data(), bytes.size());
-        records = d.records_applied();
+        stream::Replayer r(bytes, "bench", ro);
+        r.step_to(r.records_available());
+        records = r.position();
     });
     return double(records) / t;
 }
@@ -99,7 +102,9 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
     wq.quantize_bits = 14;
     const double t_encode_q = median_seconds(1, [&] { q14 = stream::encode(h, wq); });
     const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
-    const double rate_lossless = replay_rate(lossless, repeat), rate_q14 = replay_rate(q14, repeat);
+    std::uint64_t records_lossless = 0, records_q14 = 0;
+    const double rate_lossless = replay_rate(lossless, repeat, records_lossless);
+    const double rate_q14 = replay_rate(q14, repeat, records_q14);
 
     // Extract level 0 from the file, next to reading it from binary PLY.
     const fs::path mrs = tmp / "s.mrs", ply = tmp / "level0.ply";
@@ -123,11 +128,11 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
     const long drc = draco_bytes(in, tmp);
     const double v = double(in.n_vertices());
     auto bits = [&](double bytes) { return 8.0 * bytes / v; };
-    std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %9.2e %9.2e %8.4f %8.4f\n",
+    std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8llu %9.2e %9.2e %8.4f %8.4f\n",
                 name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
                 bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
                 drc > 0 ? bits(double(drc)) : -1.0, drc > 0 ? double(q14.size()) / double(drc) : -1.0,
-                rate_lossless, rate_q14, t_level0, t_ply);
+                (unsigned long long)records_q14, rate_lossless, rate_q14, t_level0, t_ply);
     std::fflush(stdout);
 }
 
@@ -156,12 +161,12 @@ int main(int argc, char** argv)
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
     std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
-                "-qp 14 -cl 7 on the input; records/s of a full decode; level0_s = open .mrs + replay to level 0; "
+                "-qp 14 -cl 7 on the input; records (q14) and records/s of a full replay (stream::Replayer); level0_s = open .mrs + replay to level 0; "
                 "ply_s = read level 0 from binary PLY\n",
                 opt.levels, opt.rounds);
-    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %9s %9s %8s %8s\n", "mesh", "tris", "lev",
+    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %9s %9s %8s %8s\n", "mesh", "tris", "lev",
                 "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v", "ratio",
-                "rec/s", "rec/s q14", "level0_s", "ply_s");
+                "records", "rec/s", "rec/s q14", "level0_s", "ply_s");
     std::vector<std::pair<std::string, fs::path>> meshes;
     std::set<std::string> seen;
     for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",
