@@ -82,12 +82,13 @@ bool Replayer::index(std::string& why)
     available_ = records;
     reset_to_base(); // throws InputError when the base does not decode
     // Room for the largest state the block headers announce, within what
-    // the records present could reach and a multiple of the file's size
-    // (headers are not trusted with allocations).
+    // the records present could reach and one vertex per byte of the file
+    // (streams hold under 0.5 records per byte; headers are not trusted with
+    // allocations).
     std::uint64_t most = mesh_.mesh().n_vertices();
     for (const BlockInfo& b : blocks_)
         most = std::max<std::uint64_t>(most, b.vertices);
-    most = std::min(most, mesh_.mesh().n_vertices() + std::min<std::uint64_t>(records, 4 * bytes_.size()));
+    most = std::min(most, mesh_.mesh().n_vertices() + std::min<std::uint64_t>(records, bytes_.size()));
     reserved_vertices_ = std::size_t(most);
     mesh_.reserve(reserved_vertices_, 0);
     return true;
