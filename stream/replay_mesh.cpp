@@ -110,11 +110,6 @@ VertexPos ReplayMesh::position(Vertex v) const
     return r;
 }
 
-bool ReplayMesh::is_storable(const VertexPos& p) const
-{
-    return quant_.enabled() ? quant_.in_range(p.q) : p.p.allFinite();
-}
-
 void ReplayMesh::set(Vertex v, const VertexPos& p)
 {
     mesh_.set_position(v, p.p);

@@ -73,8 +73,6 @@ public:
         return id < next_id_ && !mesh_.is_deleted(Vertex(std::uint32_t(id)));
     }
     VertexPos position(Vertex v) const;
-    /// Whether a position can be stored (on the grid, or finite).
-    bool is_storable(const VertexPos& p) const;
 
     /// The outgoing halfedges of v in clockwise order from a start that
     /// depends only on the connectivity and the vertex numbers: the boundary
