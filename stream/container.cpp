@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace meshres::stream::detail {
 
@@ -210,7 +211,13 @@ bool unpack_sections(const std::uint8_t* p, std::uint32_t size, std::uint32_t de
                 return why = "section " + std::to_string(i) + ": compressed frame does not match its declared size",
                        false;
             out[i].resize(raw);
-            const std::size_t got = ZSTD_decompress(out[i].data(), raw, frame, stored);
+            // One context per thread, reused: ZSTD_decompress would create
+            // and free one per section (measured: a quarter of a fandisk replay).
+            thread_local const std::unique_ptr<ZSTD_DCtx, std::size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(),
+                                                                                         ZSTD_freeDCtx);
+            if (!ctx)
+                return why = "out of memory for a zstd context", false;
+            const std::size_t got = ZSTD_decompressDCtx(ctx.get(), out[i].data(), raw, frame, stored);
             if (ZSTD_isError(got) || got != raw)
                 return why = "section " + std::to_string(i) + ": corrupt compressed data", false;
         }
