@@ -2,6 +2,7 @@
 // "meshres: error: FILE: ..." and a non-zero exit, outputs are atomic, and
 // the JSON summaries carry the documented keys.
 
+#include "tests/cli_run.h"
 #include "tests/test_data.h"
 
 #include <doctest/doctest.h>
@@ -16,33 +17,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result
-{
-    int code;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p)
-{
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
-Result run(const std::string& args, const fs::path& dir)
-{
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string(MESHRES_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
-void write(const fs::path& p, const std::string& s)
-{
-    std::ofstream f(p, std::ios::binary);
-    f << s;
-}
+using Result = meshres::test::CliRun;
+using meshres::test::slurp;
+Result run(const std::string& args, const fs::path& dir) { return meshres::test::cli(args, dir); }
+void write(const fs::path& p, const std::string& s) { meshres::test::spit(p, s); }
 
 const char* kTetraOff = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n";
 

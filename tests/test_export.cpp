@@ -11,6 +11,7 @@
 #include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
 #include "stream/stream.h"
+#include "tests/cli_run.h"
 #include "tests/test_data.h"
 
 #include <doctest/doctest.h>
@@ -30,34 +31,11 @@ using namespace meshres;
 
 namespace {
 
-struct Run
-{
-    int code;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p)
-{
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
-void spit(const fs::path& p, const std::string& s)
-{
-    std::ofstream f(p, std::ios::binary);
-    f << s;
-}
-
-Run shell(const std::string& cmd, const fs::path& dir)
-{
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const int status = std::system((cmd + " >" + out.string() + " 2>" + err.string()).c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
-Run cli(const std::string& args, const fs::path& dir) { return shell(std::string(MESHRES_CLI_PATH) + " " + args, dir); }
+using Run = test::CliRun;
+using test::cli;
+using test::shell;
+using test::slurp;
+using test::spit;
 
 bool have_command(const std::string& name)
 {

@@ -12,6 +12,7 @@
 #include "stream/replayer.h"
 #include "stream/stream.h"
 #include "tests/mesh_compare.h"
+#include "tests/cli_run.h"
 #include "tests/test_data.h"
 #include "tools/generators/generators.h"
 
@@ -75,27 +76,9 @@ stream::WriteOptions quantized(int bits, std::uint32_t records_per_block = 4096)
     return o;
 }
 
-std::string slurp(const fs::path& p)
-{
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
-
-struct Run
-{
-    int code;
-    std::string out, err;
-};
-
-Run run_cli(const std::string& args, const fs::path& dir)
-{
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string(MESHRES_CLI_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
+using Run = test::CliRun;
+using test::slurp;
+Run run_cli(const std::string& args, const fs::path& dir) { return test::cli(args, dir); }
 
 IndexedMesh sample(const std::string& name)
 {
