@@ -143,6 +143,14 @@ nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh)
 
 void write_text(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
+void create_output_directory(const std::string& dir)
+{
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir))
+        throw OutputError("cannot create directory " + dir + (ec ? ": " + ec.message() : ""));
+}
+
 Progress::Progress(bool quiet) : quiet_(quiet), start_(now_seconds()) {}
 
 void Progress::operator()(const std::string& what, std::size_t done, std::size_t pending)

@@ -53,8 +53,12 @@ void check_mesh_output_path(const std::string& path);
 /// Everything `meshres stats --json` reports about one mesh.
 nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh);
 
-/// Writes `svg` to `path` atomically. \throws OutputError.
+/// Writes `text` to `path` atomically. \throws OutputError.
 void write_text(const std::string& path, const std::string& text);
+
+/// Creates `dir` (and its parents) unless it is already a directory.
+/// \throws OutputError naming it and the system's reason.
+void create_output_directory(const std::string& dir);
 
 /// Progress reporter on stderr: prints only when a run takes long enough to
 /// need it, and nothing when quiet.

@@ -62,10 +62,7 @@ int run_export(const ExportArgs& a)
     const std::vector<unsigned> wanted = parse_level_list(a.levels);
     const std::vector<ExportLevel> levels = read_stream_levels(a.input, wanted);
     // Created only once the stream has been read: a bad input leaves nothing behind.
-    std::error_code ec;
-    std::filesystem::create_directories(a.out_dir, ec);
-    if (ec || !std::filesystem::is_directory(a.out_dir))
-        throw OutputError("cannot create directory " + a.out_dir + (ec ? ": " + ec.message() : ""));
+    create_output_directory(a.out_dir);
     const std::vector<ExportedFile> files = export_levels(a.out_dir, levels, o);
     if (!a.quiet)
         for (const ExportedFile& f : files)

@@ -30,10 +30,7 @@ int run_hierarchy(const HierarchyArgs& a)
     a.lengths.validate();
     if (a.levels < 1 || a.levels > 16)
         throw InvalidArgument("--levels must be between 1 and 16");
-    std::error_code ec;
-    std::filesystem::create_directories(a.out_dir, ec);
-    if (ec || !std::filesystem::is_directory(a.out_dir))
-        throw OutputError("cannot create directory " + a.out_dir + (ec ? ": " + ec.message() : ""));
+    create_output_directory(a.out_dir);
     const IndexedMesh input = load_mesh(a.input, a.quiet);
     const ResolutionArgs::Lengths l0 = a.lengths.resolve(input);
     HierarchyOptions o;
