@@ -59,9 +59,12 @@ TEST_SUITE("shared_meshes")
             CHECK(t1.components == t0.components);
             CHECK(t1.manifold());
             // Every face is kept within 90 degrees of its ancestor's input normal by
-            // construction; this independent check (normal at the closest input
-            // point to the centroid) still flags 1-2 faces on femur and camel,
-            // under investigation (issue 2), so it is held to 0.1% of faces.
+            // construction. This independent check (normal at the closest input
+            // point to the centroid) flags 4 faces on femur and 3 on camel, each
+            // lying between two oppositely oriented input sheets at almost the
+            // same distance (camel face 8041: 6.13e-5 to the opposite sheet,
+            // 6.2e-5 to its own; femur: CT folds), where "closest" cannot tell
+            // which sheet a face approximates. Held to 0.1% of faces.
             const std::size_t flips = count_flipped_faces(out, in);
             MESSAGE(std::string(name) << ": flipped faces by the closest-point metric: " << flips);
             CHECK(flips * 1000 <= out.n_faces());
