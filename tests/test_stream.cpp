@@ -523,4 +523,24 @@ TEST_SUITE("stream")
         const Run text = run_cli("info " + mrs, d);
         CHECK(text.out.find("quantized to 16 bits") != std::string::npos);
     }
+
+    TEST_CASE("build --stop-at-level-0 ends the stream at level 0, exactly")
+    {
+        const fs::path d = test::scratch_dir("stream_level0");
+        const std::string in = (test::samples_dir() / "three_peaks.off").string();
+        const std::string full = (d / "full.mrs").string(), cut = (d / "cut.mrs").string();
+        REQUIRE(run_cli("build " + in + " -o " + full + " --levels 3 -q", d).code == 0);
+        REQUIRE(run_cli("build " + in + " -o " + cut + " --levels 3 --stop-at-level-0 -q", d).code == 0);
+        const auto jf = nlohmann::json::parse(run_cli("info " + full + " --json", d).out);
+        const auto jc = nlohmann::json::parse(run_cli("info " + cut + " --json", d).out);
+        CHECK(jc["complete"] == true);
+        CHECK(jc["states"].size() + 1 == jf["states"].size()); // no "input" state
+        CHECK(jc["states"].back()["level"] == 0);
+        CHECK(jc["bytes"].get<std::uint64_t>() < jf["bytes"].get<std::uint64_t>());
+        // Its finest state is the full stream's level 0, bit for bit.
+        const fs::path a = d / "a.ply", b = d / "b.ply";
+        REQUIRE(run_cli("extract " + cut + " -o " + a.string() + " -q", d).code == 0);
+        REQUIRE(run_cli("extract " + full + " -o " + b.string() + " --level 0 -q", d).code == 0);
+        CHECK(slurp(a) == slurp(b));
+    }
 }

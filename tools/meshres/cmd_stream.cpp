@@ -27,6 +27,7 @@ struct BuildArgs
     ResolutionArgs lengths;
     int quantize = 0;
     unsigned rounds = 5;
+    bool stop_at_level0 = false;
     bool quiet = false;
 };
 
@@ -51,6 +52,7 @@ int run_build(const BuildArgs& a)
     const Hierarchy h = build_hierarchy(input, o);
     stream::WriteOptions w;
     w.quantize_bits = a.quantize;
+    w.down_to_input = !a.stop_at_level0;
     const std::string bytes = stream::encode(h, w);
     write_text(a.output, bytes);
     if (!a.quiet)
@@ -221,7 +223,7 @@ Command add_build(CLI::App& app)
     sub->add_option("--levels", args->levels, "Hierarchy levels")->capture_default_str();
     sub->add_option("--resolution", args->lengths.resolution, "L0 of level 0")->capture_default_str();
     sub->add_option("--spread", args->lengths.spread, "LD of level 0; default L0/2");
-    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0, doubling per level")
+    sub->add_option("--max-shape-change", args->lengths.max_shape_change, "C_0; level k allows 4^k·C_0")
         ->capture_default_str();
     sub->add_option("--quantize", args->quantize,
                     "Position bits (8..30): positions on a grid over the bounding box, predictively coded; "
@@ -230,6 +232,8 @@ Command add_build(CLI::App& app)
                     "Normalizer rounds per level: 1 = splits and collapses only (a much smaller stream), more = "
                     "flips and relaxation between rounds (more even levels)")
         ->capture_default_str();
+    sub->add_flag("--stop-at-level-0", args->stop_at_level0,
+                  "End the records at level 0: a smaller stream whose finest state is level 0, not the input");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
