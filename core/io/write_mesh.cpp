@@ -90,52 +90,44 @@ void validate(const IndexedMesh& mesh, std::uint64_t max_vertices, const char* f
                                       std::to_string(v) + " but the mesh has " + std::to_string(n) + " vertices");
 }
 
+// Vertex lines "PREFIX x y z" then face lines "PREFIX a b c", indices from
+// `base`: OBJ ("v ", "f ", 1) and the body of OFF and ASCII PLY ("", "3 ", 0).
+struct AsciiLayout
+{
+    const char* vertex_prefix;
+    const char* face_prefix;
+    std::uint64_t index_base;
+};
+constexpr AsciiLayout kObjLayout{"v ", "f ", 1}, kCountedLayout{"", "3 ", 0};
+
+void write_ascii_body(ChunkWriter& w, const IndexedMesh& mesh, const AsciiLayout& layout = kCountedLayout)
+{
+    for (const auto& p : mesh.positions) {
+        w.text(layout.vertex_prefix);
+        w.number(p.x());
+        w.text(" ");
+        w.number(p.y());
+        w.text(" ");
+        w.number(p.z());
+        w.text("\n");
+    }
+    for (const Triangle& t : mesh.triangles) {
+        w.text(layout.face_prefix);
+        w.number(std::uint64_t{t[0]} + layout.index_base);
+        w.text(" ");
+        w.number(std::uint64_t{t[1]} + layout.index_base);
+        w.text(" ");
+        w.number(std::uint64_t{t[2]} + layout.index_base);
+        w.text("\n");
+    }
+}
+
 void write_obj(std::ostream& os, const IndexedMesh& mesh)
 {
     ChunkWriter w(os);
     w.text("# meshres\n");
-    for (const auto& p : mesh.positions) {
-        w.text("v ");
-        w.number(p.x());
-        w.text(" ");
-        w.number(p.y());
-        w.text(" ");
-        w.number(p.z());
-        w.text("\n");
-    }
-    for (const Triangle& t : mesh.triangles) {
-        w.text("f ");
-        w.number(std::uint64_t{t[0]} + 1);
-        w.text(" ");
-        w.number(std::uint64_t{t[1]} + 1);
-        w.text(" ");
-        w.number(std::uint64_t{t[2]} + 1);
-        w.text("\n");
-    }
+    write_ascii_body(w, mesh, kObjLayout);
     w.flush();
-}
-
-// Vertex lines "x y z" then face lines "3 a b c": the body shared by OFF
-// and ASCII PLY.
-void write_ascii_body(ChunkWriter& w, const IndexedMesh& mesh)
-{
-    for (const auto& p : mesh.positions) {
-        w.number(p.x());
-        w.text(" ");
-        w.number(p.y());
-        w.text(" ");
-        w.number(p.z());
-        w.text("\n");
-    }
-    for (const Triangle& t : mesh.triangles) {
-        w.text("3 ");
-        w.number(std::uint64_t{t[0]});
-        w.text(" ");
-        w.number(std::uint64_t{t[1]});
-        w.text(" ");
-        w.number(std::uint64_t{t[2]});
-        w.text("\n");
-    }
 }
 
 void write_off(std::ostream& os, const IndexedMesh& mesh)
