@@ -5,6 +5,7 @@
 #include "core/metrics/quality.h"
 
 #include "core/error.h"
+#include "core/metrics/check_indices.h"
 #include "core/metrics/parallel_for.h"
 
 #include <Eigen/Geometry>
@@ -20,15 +21,7 @@ namespace meshres {
 
 namespace {
 
-void check_indices(const IndexedMesh& mesh, const char* what)
-{
-    const std::size_t nv = mesh.positions.size();
-    for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-        for (const std::uint32_t v : mesh.triangles[f])
-            if (v >= nv)
-                throw InvalidArgument(std::string(what) + ": face " + std::to_string(f) + " refers to vertex " +
-                                      std::to_string(v) + " but there are only " + std::to_string(nv));
-}
+using detail::check_indices;
 
 Eigen::Vector3d corner(const IndexedMesh& mesh, std::size_t f, int c)
 {
