@@ -1,0 +1,114 @@
+// Copyright meshres developers. MIT licence.
+// Where a stream's bytes go: per level span, the record count by type and
+// the stored (zstd) bytes of each section, in bits per finest vertex. Used
+// to decide what to compress better (stream/FORMAT.md names the sections).
+//
+//   stream_anatomy S.mrs
+
+#include "stream/container.h"
+#include "stream/format.h"
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+#include <vector>
+
+using namespace meshres::stream;
+using namespace meshres::stream::detail;
+
+int main(int argc, char** argv)
+{
+    if (argc != 2)
+    {
+        std::fprintf(stderr, "usage: stream_anatomy S.mrs\n");
+        return 2;
+    }
+    std::ifstream f(argv[1], std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    FileHeader fh;
+    std::string why;
+    if (bytes.size() < kFileHeaderSize || !parse_file_header(p, fh, why))
+    {
+        std::fprintf(stderr, "%s: %s\n", argv[1], why.c_str());
+        return 1;
+    }
+    static const char* names[] = {"types", "centers", "wingL", "wingR", "ring", "newpos", "keptpos", "movepos", "raw"};
+    static const char* base_names[] = {"gates", "refs", "pos", "raw"};
+    struct Span
+    {
+        std::uint64_t records = 0, by_type[5] = {0, 0, 0, 0, 0}, stored[kRefinementSections] = {}, raw[kRefinementSections] = {};
+        std::uint64_t headers = 0;
+    };
+    std::map<int, Span> spans;
+    std::uint64_t finest_vertices = 0, base_bytes[kBaseSections] = {};
+    std::size_t off = kFileHeaderSize;
+    std::vector<std::string> sec;
+    while (off + kBlockHeaderSize <= bytes.size())
+    {
+        BlockHeader bh;
+        if (!parse_block_header(p + off, bh, why))
+            break;
+        const std::uint8_t* payload = p + off + kBlockHeaderSize;
+        const unsigned count = bh.kind == BlockKind::base ? kBaseSections : kRefinementSections;
+        // Stored sizes from the section table.
+        const std::uint8_t* t = payload + 1;
+        std::vector<std::uint32_t> stored(count), raw(count);
+        for (unsigned s = 0; s < count; ++s)
+        {
+            std::memcpy(&stored[s], t + 8 * s, 4);
+            std::memcpy(&raw[s], t + 8 * s + 4, 4);
+        }
+        finest_vertices = bh.vertices;
+        if (bh.kind == BlockKind::base)
+            for (unsigned s = 0; s < count; ++s)
+                base_bytes[s] += stored[s];
+        else
+        {
+            Span& sp = spans[bh.level == kInputLevel ? -1 : int(bh.level)];
+            sp.headers += kBlockHeaderSize + 1 + 8 * count;
+            sp.records += bh.items;
+            for (unsigned s = 0; s < count; ++s)
+            {
+                sp.stored[s] += stored[s];
+                sp.raw[s] += raw[s];
+            }
+            if (unpack_sections(payload, bh.stored_size, bh.raw_size, count, sec, why))
+                for (unsigned char c : sec[kSecTypes])
+                    if ((c & 0x7f) <= 4)
+                        ++sp.by_type[c & 0x7f];
+        }
+        off += kBlockHeaderSize + bh.stored_size;
+    }
+    const double v = double(finest_vertices);
+    auto b = [&](double x) { return 8.0 * x / v; };
+    std::printf("%s: %zu bytes, %.1f bits per finest vertex (%llu vertices)\n", argv[1], bytes.size(),
+                b(double(bytes.size())), (unsigned long long)finest_vertices);
+    std::printf("base:");
+    for (unsigned s = 0; s < kBaseSections; ++s)
+        std::printf(" %s %.2f", base_names[s], b(double(base_bytes[s])));
+    std::printf("\n");
+    for (auto it = spans.rbegin(); it != spans.rend(); ++it)
+    {
+        const Span& sp = it->second;
+        std::printf("span to level %2d: records %8llu (split %llu collapse %llu flip %llu move %llu) = %.2f per finest v; hdr %.2f\n",
+                    it->first, (unsigned long long)sp.records, (unsigned long long)sp.by_type[1],
+                    (unsigned long long)sp.by_type[2], (unsigned long long)sp.by_type[3],
+                    (unsigned long long)sp.by_type[4], double(sp.records) / v, b(double(sp.headers)));
+        std::printf("   bits/finest v:");
+        double tot = 0;
+        for (unsigned s = 0; s < kRefinementSections; ++s)
+        {
+            std::printf(" %s %.2f", names[s], b(double(sp.stored[s])));
+            tot += b(double(sp.stored[s]));
+        }
+        std::printf(" | total %.2f\n   bits/record  :", tot);
+        for (unsigned s = 0; s < kRefinementSections; ++s)
+            std::printf(" %s %.2f(%.2f raw)", names[s], 8.0 * double(sp.stored[s]) / double(sp.records),
+                        8.0 * double(sp.raw[s]) / double(sp.records));
+        std::printf("\n");
+    }
+}
