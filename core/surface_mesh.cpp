@@ -165,11 +165,26 @@ bool SurfaceMesh::is_collapse_ok(Halfedge h) const
         return false;
 
     // Link condition: the only common neighbours of v0 and v1 are the wings.
+    // v1's neighbours go into a small array first: comparing numbers beats
+    // walking a neighbour's ring for each of v0's (the hot loop of replay).
+    constexpr unsigned kSmall = 32;
+    std::uint32_t around_v1[kSmall];
+    unsigned n1 = 0;
+    bool small = true;
+    for_each_outgoing(v1, [&](Halfedge hv) {
+        if (n1 < kSmall)
+            around_v1[n1] = hto_[hv.idx];
+        small = small && ++n1 <= kSmall;
+    });
     bool ok = true;
     for_each_outgoing(v0, [&](Halfedge hv) {
         const Vertex w = to_vertex(hv);
-        if (ok && w != v1 && w != vl && w != vr && find_halfedge(w, v1).is_valid())
-            ok = false;
+        if (!ok || w == v1 || w == vl || w == vr)
+            return;
+        if (small)
+            ok = std::find(around_v1, around_v1 + n1, w.idx) == around_v1 + n1;
+        else
+            ok = !find_halfedge(w, v1).is_valid();
     });
     return ok;
 }
