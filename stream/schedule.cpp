@@ -85,7 +85,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         switch (r.kind)
         {
         case OpKind::collapse: // stream: split r.a, new vertex r.v
-            closed_ring(r.a, reads);
+            reads.push_back(r.a.idx);
             reads.push_back(r.v.idx);
             place[0] = r.a;
             place[1] = r.v;

@@ -15,7 +15,9 @@
 ///    writer sorts them by vertex number so that the numbers are small
 ///    deltas.
 /// Read and changed sets, in the builder's vertex handles: a vertex split of
-/// k reads k's closed ring and changes k, the new vertex and its ring; a
+/// k reads k's ring (its neighbours' positions feed the prediction, but the
+/// writer codes against whatever they are when the split comes, so they
+/// are not a conflict) and changes k, the new vertex and its ring; a
 /// collapse of v reads and changes v's closed ring; a flip its four
 /// vertices. Positions are a separate resource: a split places k and the
 /// new vertex, a collapse removes v, a move places its vertex; two records
