@@ -1,9 +1,10 @@
 // Copyright meshres developers. MIT licence.
 // Stream benchmark, per mesh: hierarchy build and encode seconds; stream
 // bytes and bits per finest vertex, lossless and quantized to 14 bits, next
-// to draco_encoder -qp 14 -cl 7 on the finest level (the input); replay
-// records per second (median of 5); and extract-to-level-0 from the .mrs
-// file next to reading the same level from binary PLY.
+// to draco_encoder -qp 14 -cl 7 on the input; the 14-bit stream of the
+// levels alone (build --stop-at-level-0) next to Draco on the finest level,
+// level 0; replay records per second (median of 5); and extract-to-level-0
+// from the .mrs file next to reading the same level from binary PLY.
 //
 //   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--triangles N] [--repeat N]
 
@@ -101,6 +102,10 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
     stream::WriteOptions wq;
     wq.quantize_bits = 14;
     const double t_encode_q = median_seconds(1, [&] { q14 = stream::encode(h, wq); });
+    // The levels alone: the records end at level 0, the finest level.
+    stream::WriteOptions wl = wq;
+    wl.down_to_input = false;
+    const std::string levels_q14 = stream::encode(h, wl);
     const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
     std::uint64_t records_lossless = 0, records_q14 = 0;
     const double rate_lossless = replay_rate(lossless, repeat, records_lossless);
@@ -126,13 +131,17 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
         (void)f;
     });
     const long drc = draco_bytes(in, tmp);
+    const long drc_level0 = draco_bytes(extract_level(h, 0), tmp);
     const double v = double(in.n_vertices());
     auto bits = [&](double bytes) { return 8.0 * bytes / v; };
-    std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8llu %9.2e %9.2e %8.4f %8.4f\n",
+    auto ratio = [](std::size_t a, long b) { return b > 0 ? double(a) / double(b) : -1.0; };
+    std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8zu %8ld %5.2f %8llu %9.2e "
+                "%9.2e %8.4f %8.4f\n",
                 name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
                 bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
-                drc > 0 ? bits(double(drc)) : -1.0, drc > 0 ? double(q14.size()) / double(drc) : -1.0,
-                (unsigned long long)records_q14, rate_lossless, rate_q14, t_level0, t_ply);
+                drc > 0 ? bits(double(drc)) : -1.0, ratio(q14.size(), drc), levels_q14.size(), drc_level0,
+                ratio(levels_q14.size(), drc_level0), (unsigned long long)records_q14, rate_lossless, rate_q14,
+                t_level0, t_ply);
     std::fflush(stdout);
 }
 
@@ -161,12 +170,13 @@ int main(int argc, char** argv)
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
     std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
-                "-qp 14 -cl 7 on the input; records (q14) and records/s of a full replay (stream::Replayer); level0_s = open .mrs + replay to level 0; "
-                "ply_s = read level 0 from binary PLY\n",
+                "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
+                "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
+                "(stream::Replayer); level0_s = open .mrs + replay to level 0; ply_s = read level 0 from binary PLY\n",
                 opt.levels, opt.rounds);
-    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %9s %9s %8s %8s\n", "mesh", "tris", "lev",
-                "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v", "ratio",
-                "records", "rec/s", "rec/s q14", "level0_s", "ply_s");
+    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %8s\n", "mesh", "tris",
+                "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v", "ratio",
+                "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "level0_s", "ply_s");
     std::vector<std::pair<std::string, fs::path>> meshes;
     std::set<std::string> seen;
     for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",
