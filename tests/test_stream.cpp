@@ -284,6 +284,70 @@ TEST_SUITE("stream")
         }
     }
 
+    TEST_CASE("flipping any single bit, each in turn: an error and a state the full stream passes through")
+    {
+        // Every bit of a small stream, not a sample: the checksums cover every
+        // byte, so each flip must be caught, and decoding must stop at the
+        // state after the last intact block, exactly.
+        gen::SphereOptions so;
+        so.frequency = 4;
+        so.unevenness = 3.0f;
+        const IndexedMesh m = gen::make_sphere(so);
+        const Hierarchy h = make_hierarchy(m, 2);
+        for (const int bits : {0, 12})
+        {
+            CAPTURE(bits);
+            const std::string good = stream::encode(h, quantized(bits, 48));
+            const stream::Decoder ref = decode(good, good.size());
+            REQUIRE(ref.complete());
+            REQUIRE(ref.blocks().size() >= 4);
+            // The state after each number of whole blocks.
+            std::vector<decltype(test::canonical(m))> states(ref.blocks().size() + 1);
+            for (std::size_t b = 0; b < ref.blocks().size(); ++b)
+            {
+                const stream::Decoder p =
+                    decode(good, std::size_t(ref.blocks()[b].offset + ref.blocks()[b].size));
+                REQUIRE(p.blocks().size() == b + 1);
+                states[b + 1] = test::canonical(p.mesh().to_indexed());
+            }
+            std::size_t caught = 0;
+            for (std::size_t bit = 0; bit < 8 * good.size(); ++bit)
+            {
+                std::string bad = good;
+                bad[bit / 8] = char(bad[bit / 8] ^ (1 << (bit % 8)));
+                stream::Decoder d = decode(bad, bad.size());
+                d.finish();
+                if (d.error().empty() || d.blocks().size() >= ref.blocks().size())
+                {
+                    FAIL_CHECK("bit " << bit << " of " << 8 * good.size() << " went unnoticed");
+                    continue;
+                }
+                ++caught;
+                if (d.has_mesh())
+                {
+                    REQUIRE(!d.stopped_inside_block());
+                    CHECK(test::canonical(d.mesh().to_indexed()) == states[d.blocks().size()]);
+                }
+                if (bit % 4 == 0) // the replayer reaches the same state, or refuses a stream with no base
+                {
+                    try
+                    {
+                        stream::Replayer r(bad);
+                        CHECK(!r.complete());
+                        r.step_to(r.records_available());
+                        CHECK(test::canonical(r.extract()) == states[r.blocks().size()]);
+                    }
+                    catch (const InputError&)
+                    {
+                        CHECK(!d.has_mesh());
+                    }
+                }
+            }
+            CHECK(caught == 8 * good.size());
+            MESSAGE(bits << "-bit positions: " << 8 * good.size() << " flips, " << ref.blocks().size() << " blocks");
+        }
+    }
+
     TEST_CASE("forged records with valid checksums: an error or a valid mesh, never a crash")
     {
         // Bit flips inside the decompressed sections, repacked with correct
