@@ -583,7 +583,12 @@ TEST_SUITE("stream")
             CHECK(x.n_vertices() == s["vertices"].get<std::size_t>());
             CHECK(x.n_faces() == s["faces"].get<std::size_t>());
             CHECK(float(edge_length_stats(x).median) == s["resolution"].get<float>());
+            CHECK(edge_length_stats(x).spread == doctest::Approx(s["spread"].get<double>()).epsilon(1e-9));
+            CHECK(s["bits_per_vertex"].get<double>() ==
+                  doctest::Approx(8.0 * s["bytes"][1].get<double>() / double(x.n_vertices())));
         }
+        CHECK(j["bits_per_vertex"].get<double>() ==
+              doctest::Approx(8.0 * j["bytes"].get<double>() / j["states"].back()["vertices"].get<double>()));
         const Run text = run_cli("info " + mrs, d);
         CHECK(text.out.find("quantized to 16 bits") != std::string::npos);
     }

@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/hierarchy/hierarchy.h"
 #include "core/io/mesh_io.h"
+#include "core/metrics/edge_stats.h"
 #include "core/metrics/hausdorff.h"
 #include "stream/format.h"
 #include "stream/replayer.h"
@@ -77,7 +78,7 @@ int run_info(const InfoArgs& a)
 {
     stream::ReplayerOptions ro;
     ro.undo = false;
-    const stream::Replayer r = stream::Replayer::open(a.input, ro);
+    stream::Replayer r = stream::Replayer::open(a.input, ro);
     const stream::StreamInfo& si = r.info();
     nlohmann::ordered_json j;
     j["file"] = a.input;
@@ -95,27 +96,35 @@ int run_info(const InfoArgs& a)
         j["error"] = r.error();
     j["states"] = nlohmann::ordered_json::array();
     std::uint64_t bytes = stream::kFileHeaderSize;
-    std::uint32_t input_vertices = 0;
+    std::uint32_t finest_vertices = 0;
     for (const auto& b : r.blocks())
     {
         bytes = b.offset + b.size;
-        if (b.level == stream::kInputLevel)
-            input_vertices = b.vertices;
         if (!b.ends_level)
             continue;
+        // The block header has no spread: replay to the level and measure it
+        // (the states come coarse to fine, so this is one pass of replay).
+        const std::uint64_t record = b.first_record + b.records;
+        if (!r.step_to(record))
+            break; // only a crafted stream: error() says why
+        const EdgeLengthStats es = edge_length_stats(r.extract());
+        finest_vertices = b.vertices;
         nlohmann::ordered_json s;
         s["level"] = level_json(b.level);
-        s["record"] = b.first_record + b.records;
+        s["record"] = record;
         s["vertices"] = b.vertices;
         s["faces"] = b.faces;
         s["resolution"] = b.resolution;
+        s["spread"] = es.spread;
         s["error"] = b.error;
         s["bytes"] = {b.offset, b.offset + b.size};
+        // What it costs to reach this state from the start of the file.
+        s["bits_per_vertex"] = b.vertices ? 8.0 * double(b.offset + b.size) / double(b.vertices) : 0.0;
         j["states"].push_back(s);
     }
     j["bytes"] = bytes;
-    if (input_vertices)
-        j["bits_per_vertex"] = 8.0 * double(bytes) / double(input_vertices);
+    if (finest_vertices)
+        j["bits_per_vertex"] = 8.0 * double(bytes) / double(finest_vertices); // per vertex of the finest state
     if (a.json)
     {
         std::printf("%s\n", j.dump(2).c_str());
@@ -130,10 +139,14 @@ int run_info(const InfoArgs& a)
                                           : "lossless float32 positions",
                 r.complete() ? "" : " (incomplete)");
     for (const auto& s : j["states"])
-        std::printf("  level %-6s record %9s %8s vertices %8s faces  resolution %.6g  error %.6g  bytes %s\n",
+        std::printf("  level %-6s record %9s %8s vertices %8s faces  resolution %.6g  spread %.6g  error %.6g  "
+                    "bytes %s  %.1f bits/vertex\n",
                     s["level"].dump().c_str(), s["record"].dump().c_str(), s["vertices"].dump().c_str(),
-                    s["faces"].dump().c_str(), s["resolution"].get<double>(), s["error"].get<double>(),
-                    s["bytes"].dump().c_str());
+                    s["faces"].dump().c_str(), s["resolution"].get<double>(), s["spread"].get<double>(),
+                    s["error"].get<double>(), s["bytes"].dump().c_str(), s["bits_per_vertex"].get<double>());
+    if (j.contains("bits_per_vertex"))
+        std::printf("  total %llu bytes, %.1f bits per vertex of the finest state\n", (unsigned long long)bytes,
+                    j["bits_per_vertex"].get<double>());
     if (!r.error().empty())
         std::printf("  stopped: %s\n", r.error().c_str());
     return 0;
@@ -242,7 +255,7 @@ Command add_info(CLI::App& app)
 {
     auto args = std::make_shared<InfoArgs>();
     CLI::App* sub = app.add_subcommand(
-        "info", "Describe a stream: levels, quantization, counts, resolution, error, byte ranges");
+        "info", "Describe a stream: per level, counts, resolution, spread (measured by replaying), error, byte range and bits per vertex");
     sub->add_option("input", args->input, "Stream (.mrs)")->required();
     sub->add_flag("--json", args->json, "Print one JSON object");
     return [args] { return run_info(*args); };
