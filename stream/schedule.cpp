@@ -3,7 +3,12 @@
 
 #include "stream/schedule.h"
 
+#include "core/error.h"
+
 #include <algorithm>
+#include <limits>
+#include <map>
+#include <queue>
 
 namespace meshres::stream::detail {
 
@@ -59,22 +64,81 @@ std::vector<std::uint8_t> moves_to_keep(const std::vector<OpRecord>& recs, std::
 
 } // namespace
 
-std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run)
+namespace {
+
+// Interleaves the bits of three 10-bit integers (Morton order).
+std::uint32_t spread_bits(std::uint32_t x)
+{
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x030000ff;
+    x = (x | (x << 8)) & 0x0300f00f;
+    x = (x | (x << 4)) & 0x030c30c3;
+    x = (x | (x << 2)) & 0x09249249;
+    return x;
+}
+
+// Tiles of about `size` vertices that are close in space: the live
+// vertices of `run` in Morton order of their positions, cut into runs.
+std::vector<std::uint32_t> spatial_tiles(const SurfaceMesh& run, std::size_t size)
+{
+    std::vector<std::uint32_t> tile(run.vertices_size(), 0);
+    if (size == 0 || run.n_vertices() <= size)
+        return tile;
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    for (std::uint32_t v = 0; v < run.vertices_size(); ++v)
+        if (!run.is_deleted(Vertex(v)))
+        {
+            lo = lo.cwiseMin(run.position(Vertex(v)));
+            hi = hi.cwiseMax(run.position(Vertex(v)));
+        }
+    const Eigen::Vector3f extent = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-30f));
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> keyed; // (Morton code, vertex)
+    keyed.reserve(run.n_vertices());
+    for (std::uint32_t v = 0; v < run.vertices_size(); ++v)
+        if (!run.is_deleted(Vertex(v)))
+        {
+            const Eigen::Vector3f t = (run.position(Vertex(v)) - lo).cwiseQuotient(extent) * 1023.0f;
+            std::uint32_t code = 0;
+            for (int k = 0; k < 3; ++k)
+                code |= spread_bits(std::uint32_t(std::clamp(t[k], 0.0f, 1023.0f))) << k;
+            keyed.push_back({code, v});
+        }
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t i = 0; i < keyed.size(); ++i)
+        tile[keyed[i].second] = std::uint32_t(i / size);
+    return tile;
+}
+
+} // namespace
+
+std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run,
+                                           std::size_t tile_vertices)
 {
     const auto& recs = log.records();
     const std::vector<std::uint8_t> keep = moves_to_keep(recs, stop, from, run.vertices_size());
-    // Latest wave that changed the connectivity around each vertex
-    // (written), that read or changed it (touched), and that wrote its
-    // position, created or removed it (placed). Connectivity does not depend
-    // on positions, so a move conflicts only through `placed`.
-    std::vector<std::uint32_t> written(run.vertices_size(), 0), touched(run.vertices_size(), 0),
-        placed(run.vertices_size(), 0);
+    std::vector<std::uint32_t> tile_of = spatial_tiles(run, tile_vertices);
+    // Per vertex, in stream order: the last record that changed the
+    // connectivity around it (last_write), the records that read it since
+    // (readers), and the last that wrote its position, created or removed it
+    // (last_place). A record follows every record it conflicts with; its wave
+    // is one more than the latest of them. Connectivity does not depend on
+    // positions, so a move conflicts only through last_place.
+    constexpr std::uint32_t none = std::uint32_t(-1);
+    std::vector<std::uint32_t> last_write(run.vertices_size(), none), last_place(run.vertices_size(), none);
+    std::vector<std::vector<std::uint32_t>> readers(run.vertices_size());
     std::vector<std::uint32_t> reads, writes;
     auto closed_ring = [&](Vertex c, std::vector<std::uint32_t>& out) {
         out.push_back(c.idx);
         run.for_each_outgoing(c, [&](Halfedge h) { out.push_back(run.to_vertex(h).idx); });
     };
-    std::vector<ScheduledRecord> out;
+    struct Node
+    {
+        std::size_t log_index;
+        std::uint32_t wave, tile;
+    };
+    std::vector<Node> nodes;
+    std::vector<std::uint32_t> pred_start{0}, preds; // predecessors of node j: preds[pred_start[j], pred_start[j+1])
+    std::vector<std::uint32_t> mine;
     for (std::size_t i = from; i-- > stop;)
     {
         const OpRecord& r = recs[i];
@@ -82,6 +146,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         writes.clear();
         // Vertices whose position the record writes, or that it creates or removes.
         Vertex place[2];
+        Vertex center;
         switch (r.kind)
         {
         case OpKind::collapse: // stream: split r.a, new vertex r.v
@@ -89,18 +154,22 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             reads.push_back(r.v.idx);
             place[0] = r.a;
             place[1] = r.v;
+            center = r.a;
             break;
         case OpKind::split: // stream: collapse r.v into r.b
             closed_ring(r.v, reads);
             writes = reads;
             place[0] = r.v;
+            center = r.v;
             break;
         case OpKind::flip:
             reads = {r.a.idx, r.b.idx, r.c.idx, r.d.idx};
             writes = reads;
+            center = r.c;
             break;
         case OpKind::move:
             place[0] = r.v;
+            center = r.v;
             break;
         }
         log.revert(run, i, i + 1);
@@ -116,34 +185,108 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             need = std::max<std::size_t>(need, v);
         for (const std::uint32_t v : writes)
             need = std::max<std::size_t>(need, v);
-        if (need >= written.size())
+        if (need >= last_write.size())
         {
-            written.resize(need + 1, 0);
-            touched.resize(need + 1, 0);
-            placed.resize(need + 1, 0);
+            last_write.resize(need + 1, none);
+            last_place.resize(need + 1, none);
+            readers.resize(need + 1);
+            tile_of.resize(need + 1, 0);
         }
+        if (r.kind == OpKind::collapse)
+            tile_of[r.v.idx] = tile_of[r.a.idx]; // a new vertex lives where it splits off
+        const std::uint32_t j = std::uint32_t(nodes.size());
+        mine.clear();
+        for (const std::uint32_t v : reads)
+            if (last_write[v] != none)
+                mine.push_back(last_write[v]);
+        for (const std::uint32_t v : writes)
+        {
+            if (last_write[v] != none)
+                mine.push_back(last_write[v]);
+            mine.insert(mine.end(), readers[v].begin(), readers[v].end());
+        }
+        for (const Vertex v : place)
+            if (v.is_valid() && last_place[v.idx] != none)
+                mine.push_back(last_place[v.idx]);
+        std::sort(mine.begin(), mine.end());
+        mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
         std::uint32_t wave = 0;
-        for (const std::uint32_t v : reads)
-            wave = std::max(wave, written[v]);
+        for (const std::uint32_t p : mine)
+            wave = std::max(wave, nodes[p].wave);
+        preds.insert(preds.end(), mine.begin(), mine.end());
+        pred_start.push_back(std::uint32_t(preds.size()));
         for (const std::uint32_t v : writes)
-            wave = std::max(wave, touched[v]);
+        {
+            last_write[v] = j;
+            readers[v].clear();
+        }
+        for (const std::uint32_t v : reads)
+            if (last_write[v] != j)
+                readers[v].push_back(j);
         for (const Vertex v : place)
             if (v.is_valid())
-                wave = std::max(wave, placed[v.idx]);
-        ++wave;
-        for (const std::uint32_t v : writes)
-            written[v] = wave;
-        for (const std::uint32_t v : reads)
-            touched[v] = std::max(touched[v], wave);
-        for (const std::uint32_t v : writes)
-            touched[v] = std::max(touched[v], wave);
-        for (const Vertex v : place)
-            if (v.is_valid())
-                placed[v.idx] = wave;
-        out.push_back({i, wave});
+                last_place[v.idx] = j;
+        nodes.push_back({i, wave + 1, tile_of[center.idx]});
     }
-    std::stable_sort(out.begin(), out.end(),
-                     [](const ScheduledRecord& a, const ScheduledRecord& b) { return a.wave < b.wave; });
+
+    // Order: every record after its predecessors; within that, stay in one
+    // tile as long as it has records ready (lowest wave first), so that the
+    // reader works on one region of the mesh at a time instead of sweeping
+    // the whole mesh once per wave. A group is a run of one tile and one
+    // wave: its records commute (a wave holds no two records that conflict).
+    const std::size_t n = nodes.size();
+    std::vector<std::uint32_t> pending(n), succ_start(n + 1, 0), succ(preds.size());
+    for (std::size_t j = 0; j < n; ++j)
+    {
+        pending[j] = pred_start[j + 1] - pred_start[j];
+        for (std::uint32_t k = pred_start[j]; k < pred_start[j + 1]; ++k)
+            ++succ_start[preds[k] + 1];
+    }
+    for (std::size_t j = 0; j < n; ++j)
+        succ_start[j + 1] += succ_start[j];
+    {
+        std::vector<std::uint32_t> fill(succ_start.begin(), succ_start.end() - 1);
+        for (std::size_t j = 0; j < n; ++j)
+            for (std::uint32_t k = pred_start[j]; k < pred_start[j + 1]; ++k)
+                succ[fill[preds[k]]++] = std::uint32_t(j);
+    }
+    using Ready = std::pair<std::uint32_t, std::uint32_t>; // (wave, node): the earliest first
+    std::map<std::uint32_t, std::priority_queue<Ready, std::vector<Ready>, std::greater<Ready>>> ready;
+    for (std::size_t j = 0; j < n; ++j)
+        if (pending[j] == 0)
+            ready[nodes[j].tile].push({nodes[j].wave, std::uint32_t(j)});
+    std::vector<ScheduledRecord> out;
+    out.reserve(n);
+    std::uint32_t group = 0, group_tile = 0, group_wave = 0, at = 0;
+    while (!ready.empty())
+    {
+        auto it = ready.lower_bound(at);
+        if (it == ready.end())
+            it = ready.begin();
+        at = it->first;
+        while (!it->second.empty())
+        {
+            const auto [wave, j] = it->second.top();
+            it->second.pop();
+            if (out.empty() || wave != group_wave || at != group_tile)
+            {
+                ++group;
+                group_wave = wave;
+                group_tile = at;
+            }
+            out.push_back({nodes[j].log_index, group});
+            for (std::uint32_t k = succ_start[j]; k < succ_start[j + 1]; ++k)
+            {
+                const std::uint32_t s = succ[k];
+                if (--pending[s] == 0)
+                    ready[nodes[s].tile].push({nodes[s].wave, s}); // may be this tile: `it` stays valid
+            }
+        }
+        ready.erase(it);
+        ++at;
+    }
+    if (out.size() != n)
+        throw InvalidArgument("stream: the records of a span do not form an order"); // cannot happen
     return out;
 }
 

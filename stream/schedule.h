@@ -36,14 +36,24 @@ namespace meshres::stream::detail {
 struct ScheduledRecord
 {
     std::size_t log_index; ///< the op log record this undoes
-    std::uint32_t wave;    ///< records of one wave commute
+    std::uint32_t wave;    ///< records of one wave (a group: consecutive, same number) commute
 };
 
 /// Schedules the span that undoes log records [stop, from). `run` is the
 /// mesh in the builder's handles at the state after record from − 1; it is
 /// left at the state before record `stop`. Returns the kept records by wave
 /// (stable within a wave: stream order).
+///
+/// `tile_vertices` > 0 orders for locality instead: the span's vertices are
+/// cut into tiles of about that many, consecutive in Morton order of their
+/// positions, and the records go tile by tile, each tile as far as its
+/// records are ready (lowest wave first), so that a reader works on one
+/// region (a few hundred kilobytes of mesh for 4096 vertices) at a time
+/// instead of sweeping the whole mesh once per wave. Then `wave` numbers
+/// groups (runs of one tile and one wave), which commute as waves do.
+/// Spans with at most `tile_vertices` vertices come out as without tiles.
 /// \throws InvalidArgument if a record does not fit `run`.
-std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run);
+std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run,
+                                           std::size_t tile_vertices = 0);
 
 } // namespace meshres::stream::detail

@@ -24,6 +24,10 @@ struct WriteOptions
     /// 0: lossless float32 positions. 8..30: positions on a grid of 2^bits
     /// steps over the bounding box; the reader then produces grid positions.
     int quantize_bits = 0;
+    /// 0: records in waves over the whole mesh (the smallest stream). N > 0:
+    /// tile by tile, about N vertices each, for faster replay of large meshes
+    /// at some bytes (stream/schedule.h). The format is the same either way.
+    std::size_t tile_vertices = 0;
 };
 
 /// Encodes a hierarchy: the coarsest level as the base, then refinement

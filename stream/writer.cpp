@@ -224,7 +224,7 @@ private:
         const float after_error = to_input ? snap_error_ : level_error(coarsest - t);
         const auto& recs = h_.log.records();
 
-        std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_);
+        std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, opt_.tile_vertices);
         auto flush = [&](bool ends_level) {
             const std::uint32_t n = enc_.count();
             const BlockState after =

@@ -2,6 +2,8 @@
 // "meshres: error: FILE: ..." and a non-zero exit, outputs are atomic, and
 // the JSON summaries carry the documented keys.
 
+#include "core/io/mesh_io.h"
+#include "tests/mesh_compare.h"
 #include "tests/cli_run.h"
 #include "tests/test_data.h"
 
@@ -168,6 +170,15 @@ TEST_SUITE("cli")
         REQUIRE(run("build " + sample.string() + " -o " + (d / "r1.mrs").string() + " --levels 3 --rounds 1 -q", d)
                     .code == 0);
         CHECK(fs::file_size(d / "r1.mrs") < fs::file_size(mrs));
+        // tile by tile: another order of the same records, the same input at the end
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "t.mrs").string() + " --levels 3 --tile-vertices 64 -q",
+                    d)
+                    .code == 0);
+        CHECK(slurp(d / "t.mrs") != slurp(mrs));
+        REQUIRE(run("extract " + (d / "t.mrs").string() + " -o " + (d / "t.off").string() + " -q", d).code == 0);
+        REQUIRE(run("extract " + mrs + " -o " + (d / "s.off").string() + " -q", d).code == 0);
+        CHECK(meshres::test::canonical(meshres::read_mesh(d / "t.off")) ==
+              meshres::test::canonical(meshres::read_mesh(d / "s.off")));
         const Result info = run("info " + mrs + " --json", d);
         REQUIRE(info.code == 0);
         CHECK(info.out.find("\"bits_per_vertex\"") != std::string::npos);

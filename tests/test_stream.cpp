@@ -97,10 +97,16 @@ TEST_SUITE("stream")
         ro.width = 72;
         ro.height = 54;
         for (const IndexedMesh& m : {sphere_mesh(), gen::make_range_image(ro)})
+            for (const std::size_t tile : {std::size_t(0), std::size_t(64)}) // waves, and tile by tile
         {
+            CAPTURE(tile);
             const Hierarchy h = make_hierarchy(m, 3);
-            const std::string bytes = stream::encode(h);
-            CHECK(bytes == stream::encode(h)); // deterministic
+            stream::WriteOptions wo;
+            wo.tile_vertices = tile;
+            const std::string bytes = stream::encode(h, wo);
+            CHECK(bytes == stream::encode(h, wo)); // deterministic
+            if (tile > 0)
+                CHECK(bytes != stream::encode(h)); // another order of the same records
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
             CHECK(full.complete());
@@ -115,7 +121,7 @@ TEST_SUITE("stream")
                 CHECK(test::canonical(d.mesh().to_indexed()) == test::canonical(extract_level(h, k)));
                 CHECK(d.blocks().back().faces == h.levels[k].faces);
             }
-            MESSAGE("lossless stream: " << bytes.size() << " bytes, " << full.blocks().size() << " blocks, "
+            MESSAGE("lossless stream, tiles of " << tile << ": " << bytes.size() << " bytes, " << full.blocks().size() << " blocks, "
                                         << full.records_applied() << " records, "
                                         << 8.0 * double(bytes.size()) / double(m.n_vertices())
                                         << " bits per input vertex");
@@ -126,16 +132,18 @@ TEST_SUITE("stream")
     {
         const IndexedMesh m = sample("fandisk.off");
         const Hierarchy h = make_hierarchy(m, 4);
-        for (const int bits : {8, 14, 30})
+        for (const int bits : {8, 14, 30, -14}) // -14: 14 bits, tile by tile
         {
             CAPTURE(bits);
-            const std::string bytes = stream::encode(h, quantized(bits));
-            CHECK(bytes == stream::encode(h, quantized(bits)));
+            stream::WriteOptions wo = quantized(std::abs(bits));
+            wo.tile_vertices = bits < 0 ? 256 : 0;
+            const std::string bytes = stream::encode(h, wo);
+            CHECK(bytes == stream::encode(h, wo));
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
             REQUIRE(full.complete());
             const stream::Quantization& q = full.info().quantization;
-            REQUIRE(q.bits == bits);
+            REQUIRE(q.bits == std::abs(bits));
             CHECK(full.mesh().is_valid());
             // The finest state is the input on the grid.
             CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(snapped(m, q)));

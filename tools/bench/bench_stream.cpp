@@ -3,7 +3,8 @@
 // bytes and bits per finest vertex, lossless and quantized to 14 bits, next
 // to draco_encoder -qp 14 -cl 7 on the input; the 14-bit stream of the
 // levels alone (build --stop-at-level-0) next to Draco on the finest level,
-// level 0; replay records per second (median of 5); and extract-to-level-0
+// level 0; replay records per second (median of 5), also of the 14-bit
+// stream ordered tile by tile; and extract-to-level-0
 // from the .mrs file next to reading the same level from binary PLY.
 //
 //   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--triangles N] [--repeat N]
@@ -106,10 +107,17 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
     stream::WriteOptions wl = wq;
     wl.down_to_input = false;
     const std::string levels_q14 = stream::encode(h, wl);
+    // Tile by tile (build --tile-vertices 4096): the same records in an order
+    // that keeps replay in cache.
+    stream::WriteOptions wt = wq;
+    wt.tile_vertices = 4096;
+    const std::string tiled_q14 = stream::encode(h, wt);
     const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
     std::uint64_t records_lossless = 0, records_q14 = 0;
     const double rate_lossless = replay_rate(lossless, repeat, records_lossless);
     const double rate_q14 = replay_rate(q14, repeat, records_q14);
+    std::uint64_t records_tiled = 0;
+    const double rate_tiled = replay_rate(tiled_q14, repeat, records_tiled);
 
     // Extract level 0 from the file, next to reading it from binary PLY.
     const fs::path mrs = tmp / "s.mrs", ply = tmp / "level0.ply";
@@ -136,12 +144,12 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
     auto bits = [&](double bytes) { return 8.0 * bytes / v; };
     auto ratio = [](std::size_t a, long b) { return b > 0 ? double(a) / double(b) : -1.0; };
     std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8zu %8ld %5.2f %8llu %9.2e "
-                "%9.2e %8.4f %8.4f\n",
+                "%9.2e %8zu %9.2e %8.4f %8.4f\n",
                 name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
                 bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
                 drc > 0 ? bits(double(drc)) : -1.0, ratio(q14.size(), drc), levels_q14.size(), drc_level0,
                 ratio(levels_q14.size(), drc_level0), (unsigned long long)records_q14, rate_lossless, rate_q14,
-                t_level0, t_ply);
+                tiled_q14.size(), rate_tiled, t_level0, t_ply);
     std::fflush(stdout);
 }
 
@@ -172,11 +180,13 @@ int main(int argc, char** argv)
     std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
-                "(stream::Replayer); level0_s = open .mrs + replay to level 0; ply_s = read level 0 from binary PLY\n",
+                "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; level0_s = open .mrs + replay to "
+                "level 0; ply_s = read level 0 from binary PLY\n",
                 opt.levels, opt.rounds);
-    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %8s\n", "mesh", "tris",
-                "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v", "ratio",
-                "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "level0_s", "ply_s");
+    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s\n", "mesh",
+                "tris", "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v",
+                "ratio", "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "q14t_B", "rec/s q14t",
+                "level0_s", "ply_s");
     std::vector<std::pair<std::string, fs::path>> meshes;
     std::set<std::string> seen;
     for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",

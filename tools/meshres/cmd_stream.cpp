@@ -29,6 +29,7 @@ struct BuildArgs
     int quantize = 0;
     unsigned rounds = 5;
     bool stop_at_level0 = false;
+    std::size_t tile_vertices = 0;
     bool quiet = false;
 };
 
@@ -54,6 +55,7 @@ int run_build(const BuildArgs& a)
     stream::WriteOptions w;
     w.quantize_bits = a.quantize;
     w.down_to_input = !a.stop_at_level0;
+    w.tile_vertices = a.tile_vertices;
     const std::string bytes = stream::encode(h, w);
     write_text(a.output, bytes);
     if (!a.quiet)
@@ -247,6 +249,9 @@ Command add_build(CLI::App& app)
         ->capture_default_str();
     sub->add_flag("--stop-at-level-0", args->stop_at_level0,
                   "End the records at level 0: a smaller stream whose finest state is level 0, not the input");
+    sub->add_option("--tile-vertices", args->tile_vertices,
+                    "Order the records tile by tile, about N vertices each (e.g. 4096), so that replaying a large "
+                    "mesh stays in cache: faster replay for some bytes; default 0, waves over the whole mesh");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
