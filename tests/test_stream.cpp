@@ -61,6 +61,15 @@ IndexedMesh sphere_mesh()
     return gen::make_sphere(so);
 }
 
+// A small, unevenly tessellated sphere: a stream of a few kilobytes.
+IndexedMesh uneven_sphere(int frequency)
+{
+    gen::SphereOptions so;
+    so.frequency = frequency;
+    so.unevenness = 3.0f;
+    return gen::make_sphere(so);
+}
+
 IndexedMesh snapped(IndexedMesh m, const stream::Quantization& q)
 {
     for (auto& p : m.positions)
@@ -224,11 +233,7 @@ TEST_SUITE("stream")
 
     TEST_CASE("bit flips, truncation and forged headers give an error or a valid prefix state")
     {
-        gen::SphereOptions so;
-        so.frequency = 8;
-        so.unevenness = 3.0f;
-        const IndexedMesh m = gen::make_sphere(so);
-        const Hierarchy h = make_hierarchy(m, 2);
+        const Hierarchy h = make_hierarchy(uneven_sphere(8), 2);
         for (const int bits : {0, 12})
         {
             CAPTURE(bits);
@@ -297,10 +302,7 @@ TEST_SUITE("stream")
         // Every bit of a small stream, not a sample: the checksums cover every
         // byte, so each flip must be caught, and decoding must stop at the
         // state after the last intact block, exactly.
-        gen::SphereOptions so;
-        so.frequency = 4;
-        so.unevenness = 3.0f;
-        const IndexedMesh m = gen::make_sphere(so);
+        const IndexedMesh m = uneven_sphere(4);
         const Hierarchy h = make_hierarchy(m, 2);
         for (const int bits : {0, 12})
         {
@@ -361,10 +363,7 @@ TEST_SUITE("stream")
         // Bit flips inside the decompressed sections, repacked with correct
         // sizes and checksums: only the record checks stand between them and
         // the mesh.
-        gen::SphereOptions so;
-        so.frequency = 8;
-        so.unevenness = 3.0f;
-        const IndexedMesh m = gen::make_sphere(so);
+        const IndexedMesh m = uneven_sphere(8);
         const Hierarchy h = make_hierarchy(m, 2);
         for (const int bits : {0, 12})
         {
