@@ -129,6 +129,7 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
         if (m.hface_[h] != Face::invalid_index)
             continue;
         const std::uint32_t from = m.hto_[h ^ 1u];
+        m.has_boundary_ = true;
         if (boundary_out[from] != Halfedge::invalid_index)
             throw InvalidArgument("non-manifold vertex " + std::to_string(from) + " (several boundary gaps)");
         boundary_out[from] = h;

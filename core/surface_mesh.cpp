@@ -113,7 +113,7 @@ double SurfaceMesh::edge_length(Edge e) const
 void SurfaceMesh::adjust_outgoing_halfedge(Vertex v)
 {
     Halfedge h0 = halfedge(v);
-    if (!h0.is_valid())
+    if (!h0.is_valid() || !has_boundary_) // no boundary halfedge to find: skip the ring walk
         return;
     Halfedge h = h0;
     do

@@ -84,8 +84,11 @@ public:
     bool is_boundary(Vertex v) const
     {
         Halfedge h = halfedge(v);
-        return !(h.is_valid() && face(h).is_valid());
+        return !(h.is_valid() && (!has_boundary_ || face(h).is_valid()));
     }
+    /// Whether the mesh has (or had) a boundary. Operations never open one in
+    /// a closed mesh, so a closed mesh skips boundary searches.
+    bool has_boundary() const { return has_boundary_; }
     bool is_isolated(Vertex v) const { return !halfedge(v).is_valid(); }
 
     bool is_deleted(Vertex v) const { return vdel_[v.idx] != 0; }
@@ -201,6 +204,7 @@ private:
     std::vector<std::uint32_t> fhe_;
     std::vector<std::uint8_t> vdel_, edel_, fdel_;
     std::size_t deleted_vertices_ = 0, deleted_edges_ = 0, deleted_faces_ = 0;
+    bool has_boundary_ = false; // set by build_surface_mesh; holes close, but never open
 
     friend SurfaceMesh build_surface_mesh(const IndexedMesh&);
 };
