@@ -175,6 +175,11 @@ TEST_SUITE("cli")
                     d)
                     .code == 0);
         CHECK(slurp(d / "t.mrs") != slurp(mrs));
+        const Result negative =
+            run("build " + sample.string() + " -o " + (d / "n.mrs").string() + " --tile-vertices -5 -q", d);
+        CHECK(negative.code != 0);
+        CHECK(negative.err.find("--tile-vertices") != std::string::npos);
+        CHECK(!fs::exists(d / "n.mrs"));
         REQUIRE(run("extract " + (d / "t.mrs").string() + " -o " + (d / "t.off").string() + " -q", d).code == 0);
         REQUIRE(run("extract " + mrs + " -o " + (d / "s.off").string() + " -q", d).code == 0);
         CHECK(meshres::test::canonical(meshres::read_mesh(d / "t.off")) ==
