@@ -107,13 +107,7 @@ int main(int argc, char** argv)
             repair(m);
             bench(n, m, repeat);
         }
-    gen::SphereOptions so;
-    so.bump_amplitude = 0.1f;
-    so.unevenness = 3.0f;
-    so.frequency = 1;
-    while (20ull * so.frequency * so.frequency < triangles)
-        ++so.frequency;
-    const IndexedMesh big = gen::make_sphere(so);
+    const IndexedMesh big = gen::make_sphere(gen::benchmark_sphere_options(triangles));
     bench("generated smooth sphere", big, 1);
     std::printf("peak RSS through the last normalize %ld KiB (%.0f bytes per input triangle of the generated mesh; "
                 "run with --only-generated for that mesh alone)\n",

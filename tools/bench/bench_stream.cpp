@@ -215,13 +215,7 @@ int main(int argc, char** argv)
     }
     if (triangles > 0)
     {
-        gen::SphereOptions so;
-        so.bump_amplitude = 0.1f;
-        so.unevenness = 3.0f;
-        so.frequency = 1;
-        while (20ull * so.frequency * so.frequency < triangles)
-            ++so.frequency;
-        bench("generated sphere", gen::make_sphere(so), opt, tmp);
+        bench("generated sphere", gen::make_sphere(gen::benchmark_sphere_options(triangles)), opt, tmp);
     }
     fs::remove_all(tmp);
 }

@@ -197,6 +197,11 @@ struct SphereOptions
 /// \throws InvalidArgument on options out of range or output too large.
 IndexedMesh make_sphere(const SphereOptions& options = {});
 
+/// The benchmarks' large mesh (bench_normalize, bench_stream): bumps of 0.1,
+/// edges 3:1 from pole to pole, and the smallest frequency that gives at
+/// least `triangles` triangles (20·f²).
+SphereOptions benchmark_sphere_options(std::size_t triangles);
+
 /// The analytic radius of make_sphere(options) in `direction` (need not be
 /// unit, must be non-zero).
 /// \throws InvalidArgument on options out of range.

@@ -110,6 +110,17 @@ std::vector<std::array<std::uint32_t, 2>> icosahedron_edges()
 
 } // namespace
 
+SphereOptions benchmark_sphere_options(std::size_t triangles)
+{
+    SphereOptions so;
+    so.bump_amplitude = 0.1f;
+    so.unevenness = 3.0f;
+    so.frequency = 1;
+    while (20ull * std::uint64_t(so.frequency) * std::uint64_t(so.frequency) < triangles)
+        ++so.frequency;
+    return so;
+}
+
 IndexedMesh make_sphere(const SphereOptions& o)
 {
     validate(o);
