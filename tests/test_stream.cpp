@@ -89,6 +89,21 @@ using Run = test::CliRun;
 using test::slurp;
 Run run_cli(const std::string& args, const fs::path& dir) { return test::cli(args, dir); }
 
+// `meshres build` of a bundled sample into `mrs`, which must succeed.
+void build_sample(const fs::path& d, const std::string& sample_name, const std::string& mrs, const std::string& options)
+{
+    REQUIRE(run_cli("build " + (test::samples_dir() / sample_name).string() + " -o " + mrs + " " + options + " -q", d)
+                .code == 0);
+}
+
+// `meshres info --json` of a stream, which must succeed.
+nlohmann::json info_json(const fs::path& d, const std::string& mrs)
+{
+    const Run info = run_cli("info " + mrs + " --json", d);
+    REQUIRE(info.code == 0);
+    return nlohmann::json::parse(info.out);
+}
+
 IndexedMesh sample(const std::string& name)
 {
     IndexedMesh m = read_mesh(test::samples_dir() / name);
@@ -527,13 +542,8 @@ TEST_SUITE("stream")
     {
         const fs::path d = test::scratch_dir("stream_resolution");
         const std::string mrs = (d / "f.mrs").string();
-        REQUIRE(run_cli("build " + (test::samples_dir() / "fandisk.off").string() + " -o " + mrs +
-                            " --levels 5 --quantize 14 -q",
-                        d)
-                    .code == 0);
-        const Run info = run_cli("info " + mrs + " --json", d);
-        REQUIRE(info.code == 0);
-        const auto j = nlohmann::json::parse(info.out);
+        build_sample(d, "fandisk.off", mrs, "--levels 5 --quantize 14");
+        const auto j = info_json(d, mrs);
         REQUIRE(j["states"].size() >= 4);
         const double coarse = j["states"].front()["resolution"].get<double>();
         const double fine = j["states"].back()["resolution"].get<double>();
@@ -571,13 +581,8 @@ TEST_SUITE("stream")
     {
         const fs::path d = test::scratch_dir("stream_info");
         const std::string mrs = (d / "e.mrs").string();
-        REQUIRE(run_cli("build " + (test::samples_dir() / "elephant-with-holes.off").string() + " -o " + mrs +
-                            " --levels 4 --quantize 16 -q",
-                        d)
-                    .code == 0);
-        const Run info = run_cli("info " + mrs + " --json", d);
-        REQUIRE(info.code == 0);
-        const auto j = nlohmann::json::parse(info.out);
+        build_sample(d, "elephant-with-holes.off", mrs, "--levels 4 --quantize 16");
+        const auto j = info_json(d, mrs);
         CHECK(j["quantization"]["bits"] == 16);
         CHECK(j["complete"] == true);
         for (const auto& s : j["states"])
@@ -603,12 +608,11 @@ TEST_SUITE("stream")
     TEST_CASE("build --stop-at-level-0 ends the stream at level 0, exactly")
     {
         const fs::path d = test::scratch_dir("stream_level0");
-        const std::string in = (test::samples_dir() / "three_peaks.off").string();
         const std::string full = (d / "full.mrs").string(), cut = (d / "cut.mrs").string();
-        REQUIRE(run_cli("build " + in + " -o " + full + " --levels 3 -q", d).code == 0);
-        REQUIRE(run_cli("build " + in + " -o " + cut + " --levels 3 --stop-at-level-0 -q", d).code == 0);
-        const auto jf = nlohmann::json::parse(run_cli("info " + full + " --json", d).out);
-        const auto jc = nlohmann::json::parse(run_cli("info " + cut + " --json", d).out);
+        build_sample(d, "three_peaks.off", full, "--levels 3");
+        build_sample(d, "three_peaks.off", cut, "--levels 3 --stop-at-level-0");
+        const auto jf = info_json(d, full);
+        const auto jc = info_json(d, cut);
         CHECK(jc["complete"] == true);
         CHECK(jc["states"].size() + 1 == jf["states"].size()); // no "input" state
         CHECK(jc["states"].back()["level"] == 0);
