@@ -123,9 +123,13 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     // (last_place). A record follows every record it conflicts with; its wave
     // is one more than the latest of them. Connectivity does not depend on
     // positions, so a move conflicts only through last_place.
+    // Waves need only the latest wave among the readers (read_wave); the
+    // explicit conflict graph (readers, preds) only ordering by tiles.
     constexpr std::uint32_t none = std::uint32_t(-1);
+    const bool tiled = tile_vertices > 0 && run.n_vertices() > tile_vertices;
     std::vector<std::uint32_t> last_write(run.vertices_size(), none), last_place(run.vertices_size(), none);
-    std::vector<std::vector<std::uint32_t>> readers(run.vertices_size());
+    std::vector<std::uint32_t> read_wave(run.vertices_size(), 0);
+    std::vector<std::vector<std::uint32_t>> readers(tiled ? run.vertices_size() : 0);
     std::vector<std::uint32_t> reads, writes;
     auto closed_ring = [&](Vertex c, std::vector<std::uint32_t>& out) {
         out.push_back(c.idx);
@@ -189,40 +193,57 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         {
             last_write.resize(need + 1, none);
             last_place.resize(need + 1, none);
-            readers.resize(need + 1);
+            read_wave.resize(need + 1, 0);
+            if (tiled)
+                readers.resize(need + 1);
             tile_of.resize(need + 1, 0);
         }
         if (r.kind == OpKind::collapse)
             tile_of[r.v.idx] = tile_of[r.a.idx]; // a new vertex lives where it splits off
         const std::uint32_t j = std::uint32_t(nodes.size());
-        mine.clear();
-        for (const std::uint32_t v : reads)
-            if (last_write[v] != none)
-                mine.push_back(last_write[v]);
-        for (const std::uint32_t v : writes)
-        {
-            if (last_write[v] != none)
-                mine.push_back(last_write[v]);
-            mine.insert(mine.end(), readers[v].begin(), readers[v].end());
-        }
-        for (const Vertex v : place)
-            if (v.is_valid() && last_place[v.idx] != none)
-                mine.push_back(last_place[v.idx]);
-        std::sort(mine.begin(), mine.end());
-        mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+        auto wave_of = [&](std::uint32_t node) { return node == none ? 0u : nodes[node].wave; };
         std::uint32_t wave = 0;
-        for (const std::uint32_t p : mine)
-            wave = std::max(wave, nodes[p].wave);
-        preds.insert(preds.end(), mine.begin(), mine.end());
-        pred_start.push_back(std::uint32_t(preds.size()));
+        for (const std::uint32_t v : reads)
+            wave = std::max(wave, wave_of(last_write[v]));
+        for (const std::uint32_t v : writes)
+            wave = std::max({wave, wave_of(last_write[v]), read_wave[v]});
+        for (const Vertex v : place)
+            if (v.is_valid())
+                wave = std::max(wave, wave_of(last_place[v.idx]));
+        if (tiled)
+        {
+            mine.clear();
+            for (const std::uint32_t v : reads)
+                if (last_write[v] != none)
+                    mine.push_back(last_write[v]);
+            for (const std::uint32_t v : writes)
+            {
+                if (last_write[v] != none)
+                    mine.push_back(last_write[v]);
+                mine.insert(mine.end(), readers[v].begin(), readers[v].end());
+            }
+            for (const Vertex v : place)
+                if (v.is_valid() && last_place[v.idx] != none)
+                    mine.push_back(last_place[v.idx]);
+            std::sort(mine.begin(), mine.end());
+            mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+            preds.insert(preds.end(), mine.begin(), mine.end());
+            pred_start.push_back(std::uint32_t(preds.size()));
+        }
         for (const std::uint32_t v : writes)
         {
             last_write[v] = j;
-            readers[v].clear();
+            read_wave[v] = 0;
+            if (tiled)
+                readers[v].clear();
         }
         for (const std::uint32_t v : reads)
             if (last_write[v] != j)
-                readers[v].push_back(j);
+            {
+                read_wave[v] = std::max(read_wave[v], wave + 1);
+                if (tiled)
+                    readers[v].push_back(j);
+            }
         for (const Vertex v : place)
             if (v.is_valid())
                 last_place[v.idx] = j;
@@ -235,6 +256,16 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     // the whole mesh once per wave. A group is a run of one tile and one
     // wave: its records commute (a wave holds no two records that conflict).
     const std::size_t n = nodes.size();
+    std::vector<ScheduledRecord> out;
+    out.reserve(n);
+    if (!tiled) // one tile: the order is the wave order
+    {
+        for (const Node& node : nodes)
+            out.push_back({node.log_index, node.wave});
+        std::stable_sort(out.begin(), out.end(),
+                         [](const ScheduledRecord& a, const ScheduledRecord& b) { return a.wave < b.wave; });
+        return out;
+    }
     std::vector<std::uint32_t> pending(n), succ_start(n + 1, 0), succ(preds.size());
     for (std::size_t j = 0; j < n; ++j)
     {
@@ -255,8 +286,6 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     for (std::size_t j = 0; j < n; ++j)
         if (pending[j] == 0)
             ready[nodes[j].tile].push({nodes[j].wave, std::uint32_t(j)});
-    std::vector<ScheduledRecord> out;
-    out.reserve(n);
     std::uint32_t group = 0, group_tile = 0, group_wave = 0, at = 0;
     while (!ready.empty())
     {
