@@ -10,6 +10,7 @@
 //   bench_export [--samples DIR] [--data DIR] [--levels K] [--no-normals]
 
 #include "core/export/lod_export.h"
+#include "tools/bench/bench_util.h"
 #include "core/geometry/vertex_normals.h"
 #include "core/hierarchy/hierarchy.h"
 #include "core/io/draco_io.h"
@@ -50,13 +51,7 @@ std::size_t glb_bytes(const IndexedMesh& m, bool draco, bool quantize, bool norm
 
 void bench(const std::string& name, const IndexedMesh& in, unsigned levels, bool normals, Totals& total)
 {
-    HierarchyOptions o;
-    o.resolution = 2 * edge_length_stats(in).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = 0.001 * bbox_diagonal(in);
-    o.max_levels = levels;
-    o.measure_hausdorff = false;
-    const std::string bytes = stream::encode(build_hierarchy(in, o));
+    const std::string bytes = stream::encode(build_hierarchy(in, bench_util::relative_hierarchy_options(in, 0.001, levels)));
 
     stream::Decoder all;
     all.feed(bytes.data(), bytes.size());
@@ -125,9 +120,8 @@ int main(int argc, char** argv)
                 files.push_back(e.path());
         std::sort(files.begin(), files.end());
         for (const fs::path& p : files) {
-            IndexedMesh m = read_mesh(p);
-            repair(m);
-            bench(p.parent_path().filename().string() + "/" + p.stem().string(), m, levels, normals, total);
+            bench(p.parent_path().filename().string() + "/" + p.stem().string(), bench_util::read_repaired(p), levels, normals,
+                  total);
         }
     }
     std::printf("%-30s %5s %8s %8s %9llu %9llu %9llu %9llu %9llu %10s %10llu\n", "total", "", "", "",

@@ -8,6 +8,7 @@
 //   bench_hierarchy [--data DIR] [--levels K] [--growth G] [--c0 FRACTION] [--mesh NAME]...
 
 #include "core/hierarchy/hierarchy.h"
+#include "tools/bench/bench_util.h"
 #include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
 #include "core/repair.h"
@@ -35,12 +36,7 @@ struct Args
 
 void bench(const std::string& name, const IndexedMesh& in, const Args& a)
 {
-    HierarchyOptions o;
-    o.resolution = 2 * edge_length_stats(in).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = a.c0 * bbox_diagonal(in);
-    o.max_levels = a.levels;
-    o.measure_hausdorff = false;
+    HierarchyOptions o = bench_util::relative_hierarchy_options(in, a.c0, a.levels);
     if (a.growth > 0)
         o.shape_change_growth = a.growth;
     const auto t0 = std::chrono::steady_clock::now();
@@ -105,9 +101,7 @@ int main(int argc, char** argv)
             std::printf("%s: skipped (%s not found)\n", name.c_str(), p.string().c_str());
             continue;
         }
-        IndexedMesh m = read_mesh(p);
-        repair(m);
-        bench(name, m, a);
+        bench(name, bench_util::read_repaired(p), a);
     }
     gen::SphereOptions so;
     so.frequency = 60;

@@ -9,6 +9,7 @@
 //   bench_normalize [--data DIR] [--repeat N] [--triangles N] [--only-generated]
 
 #include "core/io/mesh_io.h"
+#include "tools/bench/bench_util.h"
 #include "core/metrics/edge_stats.h"
 #include "core/metrics/hausdorff.h"
 #include "core/normalize/normalizer.h"
@@ -103,9 +104,7 @@ int main(int argc, char** argv)
             const std::filesystem::path p = std::filesystem::path(data) / (std::string(n) + ".off");
             if (!std::filesystem::exists(p))
                 continue;
-            IndexedMesh m = read_mesh(p);
-            repair(m);
-            bench(n, m, repeat);
+            bench(n, bench_util::read_repaired(p), repeat);
         }
     const IndexedMesh big = gen::make_sphere(gen::benchmark_sphere_options(triangles));
     bench("generated smooth sphere", big, 1);

@@ -10,6 +10,7 @@
 //   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--triangles N] [--repeat N]
 
 #include "core/hierarchy/hierarchy.h"
+#include "tools/bench/bench_util.h"
 #include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
 #include "core/repair.h"
@@ -89,12 +90,7 @@ double replay_rate(const std::string& bytes, int repeat, std::uint64_t& records)
 
 void bench(const std::string& name, const IndexedMesh& in, const Options& opt, const fs::path& tmp)
 {
-    HierarchyOptions o;
-    o.resolution = 2 * edge_length_stats(in).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = 0.001 * bbox_diagonal(in);
-    o.max_levels = opt.levels;
-    o.measure_hausdorff = false;
+    HierarchyOptions o = bench_util::relative_hierarchy_options(in, 0.001, opt.levels);
     o.normalize.rounds = opt.rounds;
     Hierarchy h;
     const double t_build = median_seconds(1, [&] { h = build_hierarchy(in, o); });
@@ -209,9 +205,7 @@ int main(int argc, char** argv)
     }
     for (const auto& [name, path] : meshes)
     {
-        IndexedMesh m = read_mesh(path);
-        repair(m);
-        bench(name, m, opt, tmp);
+        bench(name, bench_util::read_repaired(path), opt, tmp);
     }
     if (triangles > 0)
     {

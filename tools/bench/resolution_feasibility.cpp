@@ -11,6 +11,7 @@
 //   (L0 as a multiple of the input median, C_MAX as a fraction of the diagonal)
 
 #include "core/io/mesh_io.h"
+#include "tools/bench/bench_util.h"
 #include "core/metrics/edge_stats.h"
 #include "core/metrics/hausdorff.h"
 #include "core/repair.h"
@@ -47,8 +48,7 @@ int main(int argc, char** argv)
     std::printf("%-32s %10s %10s %12s %12s\n", "mesh", "L0", "C_MAX", "sag>C_MAX", "sag>2C_MAX");
     for (const auto& f : files)
     {
-        IndexedMesh m = read_mesh(f);
-        repair(m);
+        const IndexedMesh m = bench_util::read_repaired(f);
         const double l0 = l0_factor * edge_length_stats(m).median;
         const double cmax = cmax_fraction * bbox_diagonal(m);
         std::vector<Eigen::Vector3d> n(m.positions.size(), Eigen::Vector3d::Zero());

@@ -53,7 +53,7 @@ int main(int argc, char** argv)
         if (!parse_block_header(p + off, bh, why))
             break;
         const std::uint8_t* payload = p + off + kBlockHeaderSize;
-        const unsigned count = bh.kind == BlockKind::base ? kBaseSections : kRefinementSections;
+        const unsigned count = bh.kind == BlockKind::base ? unsigned(kBaseSections) : unsigned(kRefinementSections);
         // Stored sizes from the section table.
         const std::uint8_t* t = payload + 1;
         std::vector<std::uint32_t> stored(count), raw(count);
