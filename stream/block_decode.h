@@ -17,7 +17,7 @@ BlockInfo block_info(const BlockHeader& header, std::uint64_t offset, std::uint6
 
 /// Decodes a base block (checksum already verified) into `mesh`.
 /// \returns false with `why` when it is malformed.
-bool decode_base_block(const BlockHeader& header, const std::uint8_t* payload, const Quantization& q,
+bool decode_base_block(const BlockHeader& header, const std::uint8_t* payload, const StreamInfo& info,
                        std::vector<std::string>& sections, ReplayMesh& mesh, std::string& why);
 
 } // namespace meshres::stream::detail

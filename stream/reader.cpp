@@ -26,6 +26,7 @@ StreamInfo stream_info(const FileHeader& h)
     s.bbox_min = Eigen::Vector3f(h.bbox_min[0], h.bbox_min[1], h.bbox_min[2]);
     s.bbox_max = Eigen::Vector3f(h.bbox_max[0], h.bbox_max[1], h.bbox_max[2]);
     s.quantization = h.quantization();
+    s.kept_stays = h.kept_stays();
     return s;
 }
 
@@ -46,17 +47,18 @@ BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t f
     return info;
 }
 
-bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const Quantization& q,
+bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const StreamInfo& info,
                        std::vector<std::string>& sections, ReplayMesh& mesh, std::string& why)
 {
     if (!unpack_sections(payload, b.stored_size, b.raw_size, kBaseSections, sections, why))
         return false;
     BaseMesh base;
-    if (!decode_base(sections, b.items, b.items2, q, base, why))
+    if (!decode_base(sections, b.items, b.items2, info.quantization, base, why))
         return false;
     try
     {
-        mesh.reset(base.mesh, base.grid, q);
+        mesh.reset(base.mesh, base.grid, info.quantization,
+                   info.kept_stays ? SplitPrediction::kept_stays : SplitPrediction::mirror);
     }
     catch (const InvalidArgument& e)
     {
@@ -152,7 +154,7 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
         return error_ = where + "unexpected block kind", false;
     if (info.base)
     {
-        if (!detail::decode_base_block(b, payload, info_.quantization, sections_, mesh_, why))
+        if (!detail::decode_base_block(b, payload, info_, sections_, mesh_, why))
             return error_ = where + why, false;
         has_mesh_ = true;
     }

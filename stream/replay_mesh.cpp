@@ -75,9 +75,11 @@ bool position_from_residuals(const Quantization& q, const VertexPos& predicted, 
     return out.p.allFinite();
 }
 
-void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& q)
+void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& q,
+                       SplitPrediction prediction)
 {
     quant_ = q;
+    prediction_ = prediction;
     mesh_ = build_surface_mesh(base);
     next_id_ = std::uint32_t(mesh_.vertices_size());
     grid_.clear();
@@ -220,6 +222,14 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
     }
     const int stay = n - count - (il >= 0) - (ir >= 0);
     const VertexPos c = position(kept);
+    // Measured best (bits per split, stream_anatomy): 3/16 of the difference
+    // when the kept vertex moved to near the edge midpoint; with half-edge
+    // collapses, where the new vertex is a whole edge away, the mean of 1/4
+    // of it and of the centroid of the new vertex's future ring (moving
+    // neighbours, wings, kept).
+    const bool mirror = prediction_ == SplitPrediction::mirror;
+    const double factor = mirror ? 0.1875 : 0.25;
+    const int future = count + (il >= 0) + (ir >= 0) + 1;
     VertexPos r;
     if (quant_.enabled())
     {
@@ -251,7 +261,18 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
             const double here = double(c.q[k]);
             const double m_stay = stay ? double(rest) * inv_stay : here;
             const double m_go = count ? double(go[k]) * inv_go : here;
-            r.q[k] = c.q[k] + std::int64_t(std::floor(0.1875 * (m_go - m_stay)));
+            if (mirror)
+            {
+                r.q[k] = c.q[k] + std::int64_t(std::floor(factor * (m_go - m_stay)));
+                continue;
+            }
+            std::int64_t ring_sum = go[k] + c.q[k];
+            if (il >= 0)
+                ring_sum += grid_[ids[il]][k];
+            if (ir >= 0)
+                ring_sum += grid_[ids[ir]][k];
+            r.q[k] = std::int64_t(
+                std::floor(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future))));
         }
         r.p = quant_.to_position(r.q);
         return r;
@@ -269,13 +290,28 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
     const Eigen::Vector3d p = c.p.cast<double>();
     const Eigen::Vector3d m_stay = stay ? Eigen::Vector3d(rest / stay) : p;
     const Eigen::Vector3d m_go = count ? Eigen::Vector3d(go / count) : p;
-    r.p = (p + 0.1875 * (m_go - m_stay)).cast<float>();
+    Eigen::Vector3d q = p + factor * (m_go - m_stay);
+    if (!mirror)
+    {
+        // The future ring's sum: the moving neighbours (in ring order, as
+        // above), then the left wing, the right wing and kept.
+        Eigen::Vector3d ring_sum = go;
+        if (il >= 0)
+            ring_sum += mesh_.point(Vertex(ids[il]));
+        if (ir >= 0)
+            ring_sum += mesh_.point(Vertex(ids[ir]));
+        ring_sum += p;
+        q = 0.5 * q + 0.5 * (ring_sum / double(future));
+    }
+    r.p = q.cast<float>();
     return r;
 }
 
 VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos) const
 {
     const VertexPos c = position(kept);
+    if (prediction_ == SplitPrediction::kept_stays)
+        return c;
     VertexPos r;
     if (quant_.enabled())
     {

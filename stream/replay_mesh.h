@@ -51,13 +51,25 @@ struct UndoEntry
     std::uint32_t pos[3];
 };
 
+/// How vertex splits predict their positions (file header flag bit 1).
+enum class SplitPrediction : std::uint8_t
+{
+    /// The paper's collapses put the merged vertex near the edge midpoint:
+    /// kept's new position mirrors the new vertex through kept.
+    mirror,
+    /// Half-edge collapses (CollapsePlacement::endpoint) leave the kept
+    /// vertex where it was: it is predicted where it is.
+    kept_stays,
+};
+
 class ReplayMesh
 {
 public:
     /// Starts from the base mesh. \pre `grid` holds one in-range point per
     /// base vertex when `quantization` is enabled (positions follow from it).
     /// \throws InvalidArgument when the base is not a manifold mesh.
-    void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization);
+    void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization,
+               SplitPrediction prediction);
 
     /// Room for this many vertices and faces, so that replay does not reallocate.
     void reserve(std::size_t vertices, std::size_t faces);
@@ -99,12 +111,12 @@ public:
 
     /// The prediction of a vertex split's new vertex, from the ring indices of
     /// the wings in the ring last computed for `kept`: kept's position plus
-    /// 3/16 of the difference between the mean of the neighbours that move
-    /// to the new vertex and the mean of those that stay (measured best).
+    /// a fraction of the difference between the mean of the neighbours that
+    /// move to the new vertex and the mean of those that stay (3/16 for
+    /// SplitPrediction::mirror, 3/8 for kept_stays: measured best).
     VertexPos predict_new(Vertex kept, int il, int ir) const;
     /// The prediction of kept's position after a split: the mirror image of
-    /// the new vertex through kept's current position (collapses place the
-    /// merged vertex near the edge midpoint).
+    /// the new vertex through kept's current position, or that position.
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos) const;
 
     void residuals(const VertexPos& actual, const VertexPos& predicted, std::uint64_t out[3]) const
@@ -125,6 +137,7 @@ private:
 
     SurfaceMesh mesh_;
     Quantization quant_;
+    SplitPrediction prediction_ = SplitPrediction::mirror;
     std::vector<std::array<std::int32_t, 3>> grid_;
     std::uint32_t next_id_ = 0;
     std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries from ring_off_

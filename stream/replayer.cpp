@@ -101,7 +101,7 @@ void Replayer::reset_to_base()
     detail::BlockHeader h;
     std::string why;
     detail::parse_block_header(at, h, why);
-    if (!detail::decode_base_block(h, at + kBlockHeaderSize, info_.quantization, sections_, mesh_, why))
+    if (!detail::decode_base_block(h, at + kBlockHeaderSize, info_, sections_, mesh_, why))
         throw InputError(name_, "block 0: " + why);
     position_ = 0;
     journal_.clear();

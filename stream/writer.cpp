@@ -100,6 +100,11 @@ public:
             fh.bbox_min[i] = lo[i];
             fh.bbox_max[i] = hi[i];
         }
+        if (collapses_mostly_keep_a_vertex())
+        {
+            fh.flags |= kFlagKeptStays;
+            prediction_ = detail::SplitPrediction::kept_stays;
+        }
         quant_ = fh.quantization();
         // Snapping moves every vertex by at most half a step per axis, so every
         // surface point by at most this much: the stored bounds include it.
@@ -119,6 +124,23 @@ public:
 
 private:
     float level_error(std::size_t k) const { return float(h_.levels[k].bound) + snap_error_; }
+
+    // Whether most collapses the stream undoes left their kept vertex in
+    // place (half-edge collapses): then a split predicts it there, and codes
+    // nothing but zero residuals for it. Otherwise it mirrors the new vertex.
+    bool collapses_mostly_keep_a_vertex() const
+    {
+        const std::size_t end = opt_.down_to_input ? 0 : h_.levels.front().op_end;
+        std::size_t collapses = 0, kept = 0;
+        const auto& recs = h_.log.records();
+        for (std::size_t i = end; i < h_.levels.back().op_end; ++i)
+            if (recs[i].kind == OpKind::collapse)
+            {
+                ++collapses;
+                kept += recs[i].p[1] == recs[i].p[2];
+            }
+        return 2 * kept > collapses;
+    }
 
     void block(BlockKind kind, bool ends_level, std::uint16_t level, const std::vector<std::string>& sections,
                std::uint32_t items, std::uint32_t items2, const BlockState& after)
@@ -155,7 +177,7 @@ private:
         for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
             if (compact[v] != Vertex::invalid_index)
                 to_reader_[v] = reader_id[compact[v]];
-        reader_.reset(decoded.mesh, decoded.grid, quant_);
+        reader_.reset(decoded.mesh, decoded.grid, quant_, prediction_);
         block(BlockKind::base, true, std::uint16_t(coarsest), sections, std::uint32_t(decoded.mesh.n_vertices()),
               std::uint32_t(decoded.mesh.n_faces()), exact_state(reader_.mesh(), level_error(coarsest)));
     }
@@ -261,6 +283,7 @@ private:
     const Hierarchy& h_;
     const WriteOptions& opt_;
     Quantization quant_;
+    detail::SplitPrediction prediction_ = detail::SplitPrediction::mirror;
     float snap_error_ = 0;
     SurfaceMesh run_;                      // builder handles, for scheduling
     std::vector<std::uint32_t> to_reader_; // builder handle -> reader number

@@ -175,14 +175,27 @@ TEST_SUITE("cli")
                     d)
                     .code == 0);
         CHECK(slurp(d / "t.mrs") != slurp(mrs));
+        // half-edge collapses: a smaller stream, the same input at the end
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "e.mrs").string() + " --levels 3 --placement endpoint -q",
+                    d)
+                    .code == 0);
+        CHECK(fs::file_size(d / "e.mrs") < fs::file_size(mrs));
+        const Result sideways =
+            run("build " + sample.string() + " -o " + (d / "x.mrs").string() + " --placement sideways -q", d);
+        CHECK(sideways.code != 0);
+        CHECK(sideways.err.find("--placement") != std::string::npos);
+        CHECK(!fs::exists(d / "x.mrs"));
         const Result negative =
             run("build " + sample.string() + " -o " + (d / "n.mrs").string() + " --tile-vertices -5 -q", d);
         CHECK(negative.code != 0);
         CHECK(negative.err.find("--tile-vertices") != std::string::npos);
         CHECK(!fs::exists(d / "n.mrs"));
         REQUIRE(run("extract " + (d / "t.mrs").string() + " -o " + (d / "t.off").string() + " -q", d).code == 0);
+        REQUIRE(run("extract " + (d / "e.mrs").string() + " -o " + (d / "e.off").string() + " -q", d).code == 0);
         REQUIRE(run("extract " + mrs + " -o " + (d / "s.off").string() + " -q", d).code == 0);
         CHECK(meshres::test::canonical(meshres::read_mesh(d / "t.off")) ==
+              meshres::test::canonical(meshres::read_mesh(d / "s.off")));
+        CHECK(meshres::test::canonical(meshres::read_mesh(d / "e.off")) ==
               meshres::test::canonical(meshres::read_mesh(d / "s.off")));
         const Result info = run("info " + mrs + " --json", d);
         REQUIRE(info.code == 0);

@@ -27,41 +27,62 @@ TEST_SUITE("hierarchy")
         o.spread = 0.5 * o.resolution;
         o.max_shape_change = 0.001 * bbox_diagonal(sphere);
         o.max_levels = 4;
-        const Hierarchy h = build_hierarchy(sphere, o);
-        REQUIRE(h.levels.size() == 4);
-        const TopologySummary t0 = topology_summary(sphere);
-        for (std::size_t k = 0; k < h.levels.size(); ++k)
+        // The paper's equation-4 placement, and half-edge collapses.
+        for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
         {
-            const HierarchyLevel& l = h.levels[k];
-            MESSAGE("level " << k << ": " << l.faces << " faces, median " << l.edges.median << " (target "
-                             << l.resolution_target << "), iqr/median " << l.edges.relative_spread() << ", hausdorff "
-                             << l.hausdorff << " <= bound " << l.bound << " <= C_k " << l.max_shape_change);
-            CHECK(l.hausdorff <= l.max_shape_change);
-            CHECK(l.bound <= l.max_shape_change);
-            if (k > 0)
+            CAPTURE(int(placement));
+            o.normalize.collapse.placement = placement;
+            const Hierarchy h = build_hierarchy(sphere, o);
+            REQUIRE(h.levels.size() == 4);
+            if (placement == CollapsePlacement::endpoint)
             {
-                // The paper's §4 check: the median doubles per level, within
-                // 10%. This needs C_k to grow as 4^k (HierarchyOptions).
-                const double ratio = l.edges.median / h.levels[k - 1].edges.median;
-                MESSAGE("  median ratio to level " << k - 1 << ": " << ratio);
-                CHECK(ratio >= 1.8);
-                CHECK(ratio <= 2.2);
-                CHECK(l.faces < h.levels[k - 1].faces);
+                // Most collapses leave their kept vertex where it was; the
+                // others fall back to equation (4).
+                std::size_t collapses = 0, moved = 0;
+                for (const OpRecord& r : h.log.records())
+                    if (r.kind == OpKind::collapse)
+                    {
+                        ++collapses;
+                        moved += r.p[1] != r.p[2];
+                    }
+                MESSAGE("endpoint placement: " << moved << " of " << collapses << " collapses moved the kept vertex");
+                CHECK(collapses > sphere.n_vertices() / 2);
+                CHECK(moved < collapses / 5);
             }
-            else
+            const TopologySummary t0 = topology_summary(sphere);
+            for (std::size_t k = 0; k < h.levels.size(); ++k)
             {
-                CHECK(std::abs(l.edges.median - l.resolution_target) <= 0.1 * l.resolution_target);
+                const HierarchyLevel& l = h.levels[k];
+                MESSAGE("level " << k << ": " << l.faces << " faces, median " << l.edges.median << " (target "
+                                 << l.resolution_target << "), iqr/median " << l.edges.relative_spread() << ", hausdorff "
+                                 << l.hausdorff << " <= bound " << l.bound << " <= C_k " << l.max_shape_change);
+                CHECK(l.hausdorff <= l.max_shape_change);
+                CHECK(l.bound <= l.max_shape_change);
+                if (k > 0)
+                {
+                    // The paper's §4 check: the median doubles per level, within
+                    // 10%. This needs C_k to grow as 4^k (HierarchyOptions).
+                    const double ratio = l.edges.median / h.levels[k - 1].edges.median;
+                    MESSAGE("  median ratio to level " << k - 1 << ": " << ratio);
+                    CHECK(ratio >= 1.8);
+                    CHECK(ratio <= 2.2);
+                    CHECK(l.faces < h.levels[k - 1].faces);
+                }
+                else
+                {
+                    CHECK(std::abs(l.edges.median - l.resolution_target) <= 0.1 * l.resolution_target);
+                }
+                const IndexedMesh replayed = extract_level(h, k);
+                CHECK(replayed.n_faces() == l.faces);
+                CHECK(topology_summary(replayed).euler == t0.euler);
+                if (k + 1 == h.levels.size())
+                    CHECK(edge_length_stats(replayed).median == l.edges.median);
             }
-            const IndexedMesh replayed = extract_level(h, k);
-            CHECK(replayed.n_faces() == l.faces);
-            CHECK(topology_summary(replayed).euler == t0.euler);
-            if (k + 1 == h.levels.size())
-                CHECK(edge_length_stats(replayed).median == l.edges.median);
+            // Bit-exact: replaying to the last level equals building it again.
+            const IndexedMesh a = extract_level(h, 1), b = extract_level(h, 1);
+            CHECK(std::memcmp(a.positions.data(), b.positions.data(), 12 * a.positions.size()) == 0);
+            CHECK(a.triangles == b.triangles);
+            CHECK_THROWS(extract_level(h, 9));
         }
-        // Bit-exact: replaying to the last level equals building it again.
-        const IndexedMesh a = extract_level(h, 1), b = extract_level(h, 1);
-        CHECK(std::memcmp(a.positions.data(), b.positions.data(), 12 * a.positions.size()) == 0);
-        CHECK(a.triangles == b.triangles);
-        CHECK_THROWS(extract_level(h, 9));
     }
 }

@@ -605,6 +605,49 @@ TEST_SUITE("stream")
         CHECK(text.out.find("quantized to 16 bits") != std::string::npos);
     }
 
+    TEST_CASE("half-edge collapses: kept vertices are predicted in place, levels stay exact, the stream shrinks")
+    {
+        const IndexedMesh m = sample("fandisk.off");
+        HierarchyOptions o;
+        o.resolution = 2 * edge_length_stats(m).median;
+        o.spread = 0.5 * o.resolution;
+        o.max_shape_change = 0.001 * bbox_diagonal(m);
+        o.max_levels = 4;
+        o.measure_hausdorff = false;
+        const Hierarchy plane = build_hierarchy(m, o);
+        o.normalize.collapse.placement = CollapsePlacement::endpoint;
+        const Hierarchy endpoint = build_hierarchy(m, o);
+        for (const int bits : {0, 14})
+        {
+            CAPTURE(bits);
+            const std::string bytes = stream::encode(endpoint, quantized(bits));
+            const stream::Decoder full = decode(bytes, bytes.size());
+            REQUIRE(full.error().empty());
+            CHECK(full.info().kept_stays);
+            const stream::Quantization& q = full.info().quantization;
+            CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(bits ? snapped(m, q) : m));
+            for (std::size_t k = 0; k < endpoint.levels.size(); ++k)
+            {
+                CAPTURE(k);
+                const stream::Decoder d = decode(bytes, bytes.size(), std::uint16_t(k));
+                REQUIRE(d.error().empty());
+                const IndexedMesh built = extract_level(endpoint, k);
+                CHECK(test::canonical(d.mesh().to_indexed()) == test::canonical(bits ? snapped(built, q) : built));
+            }
+        }
+        // The levels alone at 14 bits, per vertex of level 0: the kept vertex
+        // costs next to nothing, the new one a little less than before.
+        stream::WriteOptions levels_only = quantized(14);
+        levels_only.down_to_input = false;
+        const std::string a = stream::encode(plane, levels_only), b = stream::encode(endpoint, levels_only);
+        CHECK_FALSE(decode(a, a.size()).info().kept_stays);
+        const double bits_plane = 8.0 * double(a.size()) / double(plane.levels[0].vertices);
+        const double bits_endpoint = 8.0 * double(b.size()) / double(endpoint.levels[0].vertices);
+        MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4, "
+                                              << bits_endpoint << " with half-edge collapses");
+        CHECK(bits_endpoint < 0.9 * bits_plane);
+    }
+
     TEST_CASE("build --stop-at-level-0 ends the stream at level 0, exactly")
     {
         const fs::path d = test::scratch_dir("stream_level0");

@@ -260,19 +260,17 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
 
 } // namespace
 
-CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
-                                    ShapeChangeScratch& s, const std::vector<Eigen::Vector3f>& reference_normals)
+namespace {
+
+/// evaluate_collapse() in one direction: h's from_vertex is removed.
+CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h, const CollapseRules& rules,
+                                             ShapeChangeScratch& s,
+                                             const std::vector<Eigen::Vector3f>& reference_normals)
 {
     CollapseCandidate out;
-    const Halfedge h0 = SurfaceMesh::halfedge(e, 0);
-    const Vertex va = mesh.from_vertex(h0), vb = mesh.to_vertex(h0);
-    const bool ba = mesh.is_boundary(va), bb = mesh.is_boundary(vb);
+    const Edge e = SurfaceMesh::edge(h);
+    const bool ba = mesh.is_boundary(mesh.from_vertex(h)), bb = mesh.is_boundary(mesh.to_vertex(h));
     const bool boundary_edge = mesh.is_boundary(e);
-    if (ba && bb && !boundary_edge)
-        return out; // would pinch the surface at a vertex
-
-    // Direction (§2.7): an interior vertex collapses into a boundary one.
-    const Halfedge h = (ba && !boundary_edge) ? SurfaceMesh::opposite(h0) : h0;
     out.halfedge = h;
     const Halfedge o = SurfaceMesh::opposite(h);
     const Vertex v0 = mesh.from_vertex(h), v1 = mesh.to_vertex(h);
@@ -364,9 +362,9 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     const Eigen::Vector3d p0 = s.pts[0], p1 = s.pts[1];
     const Eigen::Vector3d vm = 0.5 * (p0 + p1);
     Eigen::Vector3d p = vm;
-    if (!boundary_edge && (ba || bb))
+    if ((!boundary_edge && (ba || bb)) || rules.placement == CollapsePlacement::endpoint)
     {
-        p = p1; // the boundary vertex stays where it is
+        p = p1; // the boundary vertex (or, a half-edge collapse, the kept one) stays where it is
     }
     else if (rules.placement == CollapsePlacement::plane_projection)
     {
@@ -493,6 +491,36 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     out.ok = std::isfinite(delta);
     out.refusal = out.ok ? CollapseRefusal::none : CollapseRefusal::fold;
     return out;
+}
+
+} // namespace
+
+CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
+                                    ShapeChangeScratch& s, const std::vector<Eigen::Vector3f>& reference_normals)
+{
+    const Halfedge h0 = SurfaceMesh::halfedge(e, 0);
+    const bool ba = mesh.is_boundary(mesh.from_vertex(h0)), bb = mesh.is_boundary(mesh.to_vertex(h0));
+    const bool boundary_edge = mesh.is_boundary(e);
+    if (ba && bb && !boundary_edge)
+        return CollapseCandidate{}; // would pinch the surface at a vertex
+    // Direction (§2.7): an interior vertex collapses into a boundary one.
+    if (ba != bb && !boundary_edge)
+        return evaluate_directed_collapse(mesh, ba ? SurfaceMesh::opposite(h0) : h0, rules, s, reference_normals);
+    CollapseCandidate out = evaluate_directed_collapse(mesh, h0, rules, s, reference_normals);
+    if (rules.placement != CollapsePlacement::endpoint)
+        return out;
+    // A half-edge collapse may keep either endpoint: keep the one that
+    // changes the shape less (ties: the first, so the result is deterministic).
+    CollapseCandidate other = evaluate_directed_collapse(mesh, SurfaceMesh::opposite(h0), rules, s, reference_normals);
+    if (other.ok && (!out.ok || other.shape_change < out.shape_change))
+        return other;
+    if (out.ok)
+        return out;
+    // Neither endpoint will do (mostly: a spoke would be too long, as the
+    // vertex moves a whole edge length): equation (4), which moves it half.
+    CollapseRules plane = rules;
+    plane.placement = CollapsePlacement::plane_projection;
+    return evaluate_directed_collapse(mesh, h0, plane, s, reference_normals);
 }
 
 FlipCandidate evaluate_flip(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,

@@ -7,7 +7,8 @@
 // stream ordered tile by tile; and extract-to-level-0
 // from the .mrs file next to reading the same level from binary PLY.
 //
-//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--triangles N] [--repeat N]
+//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint]
+//                [--triangles N] [--repeat N]
 
 #include "core/hierarchy/hierarchy.h"
 #include "tools/bench/bench_util.h"
@@ -71,6 +72,7 @@ long draco_bytes(const IndexedMesh& m, const fs::path& dir)
 struct Options
 {
     unsigned levels = 4, rounds = 5;
+    CollapsePlacement placement = CollapsePlacement::plane_projection;
     int repeat = 5;
 };
 
@@ -92,6 +94,7 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
 {
     HierarchyOptions o = bench_util::relative_hierarchy_options(in, 0.001, opt.levels);
     o.normalize.rounds = opt.rounds;
+    o.normalize.collapse.placement = opt.placement;
     Hierarchy h;
     const double t_build = median_seconds(1, [&] { h = build_hierarchy(in, o); });
     std::string lossless, q14;
@@ -168,17 +171,20 @@ int main(int argc, char** argv)
             opt.rounds = unsigned(std::atoi(argv[i + 1]));
         else if (!std::strcmp(argv[i], "--repeat"))
             opt.repeat = std::max(1, std::atoi(argv[i + 1]));
+        else if (!std::strcmp(argv[i], "--placement"))
+            opt.placement = !std::strcmp(argv[i + 1], "endpoint") ? CollapsePlacement::endpoint
+                                                                  : CollapsePlacement::plane_projection;
         else if (!std::strcmp(argv[i], "--triangles"))
             triangles = std::strtoull(argv[i + 1], nullptr, 10);
     }
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
-    std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
+    std::printf("levels %u, rounds %u, placement %s; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
                 "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; level0_s = open .mrs + replay to "
                 "level 0; ply_s = read level 0 from binary PLY\n",
-                opt.levels, opt.rounds);
+                opt.levels, opt.rounds, opt.placement == CollapsePlacement::endpoint ? "endpoint" : "plane");
     std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s\n", "mesh",
                 "tris", "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v",
                 "ratio", "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "q14t_B", "rec/s q14t",

@@ -168,4 +168,24 @@ void Progress::finish()
     printed_ = false;
 }
 
+void add_placement_option(CLI::App& sub, std::string& value)
+{
+    sub.add_option("--placement", value,
+                   "Collapse placement: plane (the paper's equation 4), midpoint, or endpoint (a half-edge "
+                   "collapse: coarser levels keep a subset of the finer positions, so a stream is smaller)")
+        ->check(CLI::IsMember({"plane", "midpoint", "endpoint"}))
+        ->capture_default_str();
+}
+
+CollapsePlacement parse_placement(const std::string& value)
+{
+    if (value == "midpoint")
+        return CollapsePlacement::midpoint;
+    if (value == "endpoint")
+        return CollapsePlacement::endpoint;
+    if (value == "plane")
+        return CollapsePlacement::plane_projection;
+    throw InvalidArgument("--placement " + value + ": expected plane, midpoint or endpoint");
+}
+
 } // namespace meshres::cli

@@ -4,6 +4,9 @@
 // repair, summaries as JSON.
 
 #include "core/indexed_mesh.h"
+#include "core/normalize/shape_change.h"
+
+#include <CLI/CLI.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -40,6 +43,11 @@ struct ResolutionArgs
     /// Absolute lengths for `input`. \throws InvalidArgument.
     Lengths resolve(const IndexedMesh& input) const;
 };
+
+/// `--placement plane|midpoint|endpoint` (CollapsePlacement) on `sub`.
+void add_placement_option(CLI::App& sub, std::string& value);
+/// The CollapsePlacement a checked --placement value names.
+CollapsePlacement parse_placement(const std::string& value);
 
 /// Reads a mesh, repairs what can be repaired (printing one warning line per
 /// repair to stderr unless quiet) and refuses what cannot.

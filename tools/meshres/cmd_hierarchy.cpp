@@ -22,6 +22,7 @@ struct HierarchyArgs
     std::string input, out_dir;
     unsigned levels = 4;
     ResolutionArgs lengths;
+    std::string placement = "plane";
     bool json = false, quiet = false;
 };
 
@@ -38,6 +39,7 @@ int run_hierarchy(const HierarchyArgs& a)
     o.spread = l0.spread;
     o.max_shape_change = l0.max_shape_change;
     o.max_levels = a.levels;
+    o.normalize.collapse.placement = parse_placement(a.placement);
     const Hierarchy h = build_hierarchy(input, o);
 
     nlohmann::ordered_json summary;
@@ -93,6 +95,7 @@ Command add_hierarchy(CLI::App& app)
     sub->add_option("--max-shape-change", args->lengths.max_shape_change,
                     "C_0 (level k allows 4^k·C_0): a length, Nx, or a percentage of the diagonal")
         ->capture_default_str();
+    add_placement_option(*sub, args->placement);
     sub->add_flag("--json", args->json, "Print the summary as JSON");
     sub->add_flag("-q,--quiet", args->quiet, "No warnings on stderr");
     return [args] { return run_hierarchy(*args); };

@@ -36,7 +36,7 @@ int run_normalize(const NormalizeArgs& a)
     opt.resolution = lengths.resolution;
     opt.spread = lengths.spread;
     opt.max_shape_change = lengths.max_shape_change;
-    opt.collapse.placement = a.placement == "midpoint" ? CollapsePlacement::midpoint : CollapsePlacement::plane_projection;
+    opt.collapse.placement = parse_placement(a.placement);
     Progress progress(a.quiet);
     opt.progress = [&](std::size_t done, std::size_t queued) { progress("normalize", done, queued); };
 
@@ -114,9 +114,7 @@ Command add_normalize(CLI::App& app)
                     "Bound C_MAX on the distance to the input: a length, Nx, or a percentage of the bounding-box "
                     "diagonal")
         ->capture_default_str();
-    sub->add_option("--placement", args->placement, "Collapse placement: plane (equation 4) or midpoint")
-        ->check(CLI::IsMember({"plane", "midpoint"}))
-        ->capture_default_str();
+    add_placement_option(*sub, args->placement);
     sub->add_option("--histogram", args->histogram, "Write the output's edge-length histogram as SVG");
     sub->add_flag("--json", args->json, "Print the summary as one JSON object");
     sub->add_flag("-q,--quiet", args->quiet, "No progress or warnings on stderr");

@@ -28,6 +28,7 @@ struct BuildArgs
     ResolutionArgs lengths;
     int quantize = 0;
     unsigned rounds = 5;
+    std::string placement = "plane";
     bool stop_at_level0 = false;
     std::size_t tile_vertices = 0;
     bool quiet = false;
@@ -51,6 +52,7 @@ int run_build(const BuildArgs& a)
     o.max_levels = a.levels;
     o.measure_hausdorff = false;
     o.normalize.rounds = std::max(1u, a.rounds);
+    o.normalize.collapse.placement = parse_placement(a.placement);
     const Hierarchy h = build_hierarchy(input, o);
     stream::WriteOptions w;
     w.quantize_bits = a.quantize;
@@ -243,6 +245,7 @@ Command add_build(CLI::App& app)
     sub->add_option("--quantize", args->quantize,
                     "Position bits (8..30): positions on a grid over the bounding box, predictively coded; "
                     "default lossless float32");
+    add_placement_option(*sub, args->placement);
     sub->add_option("--rounds", args->rounds,
                     "Normalizer rounds per level: 1 = splits and collapses only (a much smaller stream), more = "
                     "flips and relaxation between rounds (more even levels)")
