@@ -5,7 +5,11 @@
 
 #include "core/error.h"
 
+#include "stream/bits.h"
+
 #include <xxhash.h>
+// ZSTD_c_format / ZSTD_d_format (magicless frames) are in the advanced API.
+#define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
 
 #include <cmath>
@@ -152,25 +156,50 @@ bool block_checksum_ok(const std::uint8_t* header, const std::uint8_t* payload, 
     return ok;
 }
 
+namespace {
+
+// Frames carry neither magic nor content size: the section table gives the
+// sizes, and each section saves about 6 bytes (on small meshes, 2-4% of a
+// stream is frame and table overhead).
+void set_frame_format(ZSTD_CCtx* c, int level)
+{
+    ZSTD_CCtx_setParameter(c, ZSTD_c_compressionLevel, level);
+    ZSTD_CCtx_setParameter(c, ZSTD_c_format, ZSTD_f_zstd1_magicless);
+    ZSTD_CCtx_setParameter(c, ZSTD_c_contentSizeFlag, 0);
+    ZSTD_CCtx_setParameter(c, ZSTD_c_checksumFlag, 0);
+    ZSTD_CCtx_setParameter(c, ZSTD_c_dictIDFlag, 0);
+}
+
+} // namespace
+
 std::string pack_sections(const std::vector<std::string>& sections, int zstd_level, std::uint32_t& raw_total)
 {
+    thread_local const std::unique_ptr<ZSTD_CCtx, std::size_t (*)(ZSTD_CCtx*)> ctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
+    if (!ctx)
+        throw InvalidArgument("zstd: out of memory for a compression context");
     std::string table, frames;
     table.push_back(char(sections.size()));
     std::uint64_t total = 0;
     for (const std::string& raw : sections)
     {
+        if (raw.size() > kMaxBlockBytes)
+            throw InvalidArgument("stream block larger than the format allows");
         std::string packed;
         if (!raw.empty())
         {
+            ZSTD_CCtx_reset(ctx.get(), ZSTD_reset_session_and_parameters);
+            set_frame_format(ctx.get(), zstd_level);
             packed.resize(ZSTD_compressBound(raw.size()));
-            const std::size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), zstd_level);
+            const std::size_t n = ZSTD_compress2(ctx.get(), packed.data(), packed.size(), raw.data(), raw.size());
             if (ZSTD_isError(n))
                 throw InvalidArgument(std::string("zstd: ") + ZSTD_getErrorName(n));
             packed.resize(n);
+            if (packed.size() >= raw.size())
+                packed = raw; // stored as it is: a stored size equal to the raw size says so
         }
         total += raw.size();
-        put(table, std::uint32_t(packed.size()));
-        put(table, std::uint32_t(raw.size()));
+        put_varint(table, packed.size());
+        put_varint(table, raw.size());
         frames += packed;
     }
     if (total > kMaxBlockBytes)
@@ -179,44 +208,58 @@ std::string pack_sections(const std::vector<std::string>& sections, int zstd_lev
     return table + frames;
 }
 
-bool unpack_sections(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
-                     std::vector<std::string>& out, std::string& why)
+bool read_section_table(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+                        SectionTable& t, std::string& why)
 {
-    if (size < 1 || p[0] != count)
+    if (size < 1 || p[0] != count || count > kMaxSections)
         return why = "unexpected section count", false;
-    const std::uint64_t table = 1 + 8ull * count;
-    if (size < table)
-        return why = "truncated section table", false;
-    std::uint64_t stored_total = table, raw_total = 0;
+    ByteCursor table{p + 1, p + size, true};
+    std::uint64_t stored_total = 0, raw_total = 0;
+    t.count = count;
     for (unsigned i = 0; i < count; ++i)
     {
-        const std::uint32_t stored = get<std::uint32_t>(p + 1 + 8 * i), raw = get<std::uint32_t>(p + 5 + 8 * i);
-        if ((stored == 0) != (raw == 0) || std::uint64_t(raw) > std::uint64_t(stored) * kMaxExpansion)
+        const std::uint64_t stored = table.varint(), raw = table.varint();
+        if (!table.ok)
+            return why = "truncated section table", false;
+        if ((stored == 0) != (raw == 0) || stored > raw || raw > kMaxBlockBytes ||
+            raw > stored * std::uint64_t(kMaxExpansion))
             return why = "section " + std::to_string(i) + " declares an impossible size", false;
+        t.stored[i] = std::uint32_t(stored);
+        t.raw[i] = std::uint32_t(raw);
         stored_total += stored;
         raw_total += raw;
     }
-    if (stored_total != size || raw_total != declared_raw || raw_total > kMaxBlockBytes)
+    t.table_bytes = std::uint32_t(table.p - p);
+    if (t.table_bytes + stored_total != size || raw_total != declared_raw || raw_total > kMaxBlockBytes)
         return why = "section sizes do not add up to the block's", false;
+    return true;
+}
+
+bool unpack_sections(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+                     std::vector<std::string>& out, std::string& why)
+{
+    SectionTable t;
+    if (!read_section_table(p, size, declared_raw, count, t, why))
+        return false;
     out.resize(count);
-    const std::uint8_t* frame = p + table;
+    const std::uint8_t* frame = p + t.table_bytes;
     for (unsigned i = 0; i < count; ++i)
     {
-        const std::uint32_t stored = get<std::uint32_t>(p + 1 + 8 * i), raw = get<std::uint32_t>(p + 5 + 8 * i);
-        out[i].clear();
-        if (stored > 0)
+        const std::size_t stored = t.stored[i], raw = t.raw[i];
+        out[i].resize(raw);
+        if (stored == raw)
         {
-            const unsigned long long content = ZSTD_getFrameContentSize(frame, stored);
-            if (content == ZSTD_CONTENTSIZE_ERROR || content != raw)
-                return why = "section " + std::to_string(i) + ": compressed frame does not match its declared size",
-                       false;
-            out[i].resize(raw);
+            std::memcpy(out[i].data(), frame, raw);
+        }
+        else
+        {
             // One context per thread, reused: ZSTD_decompress would create
             // and free one per section (measured: a quarter of a fandisk replay).
             thread_local const std::unique_ptr<ZSTD_DCtx, std::size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(),
                                                                                          ZSTD_freeDCtx);
             if (!ctx)
                 return why = "out of memory for a zstd context", false;
+            ZSTD_DCtx_setParameter(ctx.get(), ZSTD_d_format, ZSTD_f_zstd1_magicless);
             const std::size_t got = ZSTD_decompressDCtx(ctx.get(), out[i].data(), raw, frame, stored);
             if (ZSTD_isError(got) || got != raw)
                 return why = "section " + std::to_string(i) + ": corrupt compressed data", false;

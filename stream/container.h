@@ -55,14 +55,28 @@ bool block_checksum_ok(const std::uint8_t* header, const std::uint8_t* payload, 
 
 /// Compresses each section into its own zstd frame (each has its own
 /// entropy tables, which is what makes the split pay): u8 count, count ×
-/// (u32 stored size, u32 raw size), then the frames. Empty sections store
-/// nothing. `raw_total` receives the sum of the raw sizes.
+/// (varint stored size, varint raw size), then the sections. A frame has no
+/// magic number and no content size; a section that zstd does not shrink is
+/// stored as it is (stored size = raw size); empty sections store nothing.
+/// `raw_total` receives the sum of the raw sizes.
 /// \throws InvalidArgument when a section is too large for the format.
 std::string pack_sections(const std::vector<std::string>& sections, int zstd_level, std::uint32_t& raw_total);
 
+/// The section table at the start of a block's payload.
+struct SectionTable
+{
+    unsigned count = 0;
+    std::uint32_t table_bytes = 0; ///< count byte and varints
+    std::uint32_t stored[kMaxSections] = {}, raw[kMaxSections] = {};
+};
+/// Reads and checks the table of a payload of `size` bytes whose raw sizes
+/// must add up to `declared_raw`; false with `why` if it is malformed.
+bool read_section_table(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+                        SectionTable& table, std::string& why);
+
 /// Inverse of pack_sections into `out` (buffers are reused). Checks the
 /// count, every declared size against the bytes present, kMaxBlockBytes and
-/// kMaxExpansion before allocating, and each frame's content size.
+/// kMaxExpansion before allocating, and that each frame fills its section exactly.
 bool unpack_sections(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
                      std::vector<std::string>& out, std::string& why);
 

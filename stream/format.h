@@ -1,7 +1,7 @@
 // Copyright meshres developers. MIT licence.
 #pragma once
 /// \file
-/// Layout constants of the progressive stream, version 2. The normative
+/// Layout constants of the progressive stream, version 3. The normative
 /// description is stream/FORMAT.md; this header and that file change together.
 
 #include <cstddef>
@@ -11,7 +11,7 @@ namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
 inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
-inline constexpr std::uint16_t kVersion = 2;
+inline constexpr std::uint16_t kVersion = 3;
 inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
 inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
 /// A reader refuses blocks that claim more than this once decompressed.
@@ -19,6 +19,8 @@ inline constexpr std::uint32_t kMaxBlockBytes = 256u << 20;
 /// ... or more than this many times their stored size (zstd cannot expand
 /// further), so that what a reader allocates is bounded by the file's size.
 inline constexpr std::uint32_t kMaxExpansion = 1u << 15;
+/// No block kind has more sections than this.
+inline constexpr unsigned kMaxSections = 16;
 /// Level number of the blocks that lead from level 0 back to the input.
 inline constexpr std::uint16_t kInputLevel = 0xffff;
 

@@ -58,7 +58,7 @@ bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const 
     try
     {
         mesh.reset(base.mesh, base.grid, info.quantization,
-                   info.kept_stays ? SplitPrediction::kept_stays : SplitPrediction::mirror);
+                   info.kept_stays ? SplitPrediction::per_split : SplitPrediction::mirror);
     }
     catch (const InvalidArgument& e)
     {
@@ -162,7 +162,7 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
     {
         detail::RecordDecoder dec;
         if (!detail::unpack_sections(payload, b.stored_size, b.raw_size, kRefinementSections, sections_, why) ||
-            !dec.open(sections_, b.items, detail::residual_max_bucket(info_.quantization), why))
+            !dec.open(sections_, b.items, detail::residual_max_bucket(info_.quantization), info_.kept_stays, why))
             return error_ = where + why, false;
         // Each record is checked before it is applied, so a record that does
         // not fit (possible only in a crafted stream whose checksum still

@@ -79,9 +79,50 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
     const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos);
-    const VertexPos predicted = m.predict_new(kept, il, ir);
-    put_position(kSecNewPos, m, pn, predicted);
-    put_position(kSecKeptPos, m, pk, m.predict_kept(kept, pn));
+    KeptVertex mode = KeptVertex::mirrored;
+    if (m.split_modes())
+    {
+        const VertexPos now = m.position(kept);
+        if (m.quantized() ? pk.q == now.q : pk.p == now.p)
+            mode = KeptVertex::stays;
+        else
+        {
+            // Mirrored or shifted: whichever codes both positions in fewer
+            // bits (an equation-4 collapse, or a half-edge one plus relaxation).
+            auto bits = [&](KeptVertex k) {
+                std::uint64_t rn[3], rk[3];
+                if (k == KeptVertex::shifted)
+                {
+                    m.residuals(pk, m.predict_kept(kept, pn, k), rk);
+                    m.residuals(pn, m.predict_new(il, ir, k, pk), rn);
+                }
+                else
+                {
+                    m.residuals(pn, m.predict_new(il, ir, k, m.position(kept)), rn);
+                    m.residuals(pk, m.predict_kept(kept, pn, k), rk);
+                }
+                unsigned b = 0;
+                for (int i = 0; i < 3; ++i)
+                    b += unsigned(std::bit_width(rn[i]) + std::bit_width(rk[i]));
+                return b;
+            };
+            mode = bits(KeptVertex::shifted) < bits(KeptVertex::mirrored) ? KeptVertex::shifted : KeptVertex::mirrored;
+        }
+        sec_[kSecKeptPos].push_back(char(mode));
+    }
+    // A shifted kept vertex comes first, and the new one is predicted from
+    // its new place; otherwise the new vertex comes first.
+    if (mode == KeptVertex::shifted)
+    {
+        put_position(kSecKeptPos, m, pk, m.predict_kept(kept, pn, mode));
+        put_position(kSecNewPos, m, pn, m.predict_new(il, ir, mode, pk));
+    }
+    else
+    {
+        put_position(kSecNewPos, m, pn, m.predict_new(il, ir, mode, m.position(kept)));
+        if (mode != KeptVertex::stays)
+            put_position(kSecKeptPos, m, pk, m.predict_kept(kept, pn, mode));
+    }
     m.split(kept, il, ir, pn, pk, nullptr);
 }
 
@@ -133,7 +174,7 @@ std::vector<std::string> RecordEncoder::take()
 }
 
 bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count, unsigned residual_bucket,
-                         std::string& why)
+                         bool split_modes, std::string& why)
 {
     if (s.size() != kRefinementSections)
         return why = "unexpected section count", false;
@@ -150,6 +191,7 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
             sec_[i] = ByteCursor{p, p + s[i].size(), true};
     }
     residual_bucket_ = residual_bucket;
+    split_modes_ = split_modes;
     remaining_ = count;
     prev_center_ = 0;
     return true;
@@ -175,8 +217,19 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     case RecordType::vertex_split:
         f.code[0] = sec_[kSecWingLeft].varint();
         f.code[1] = sec_[kSecWingRight].varint();
+        f.mode = KeptVertex::mirrored;
+        if (split_modes_)
+        {
+            const std::uint8_t mode = sec_[kSecKeptPos].u8();
+            if (mode > std::uint8_t(KeptVertex::shifted))
+                return why = "vertex split: bad kept-vertex mode", false;
+            f.mode = KeptVertex(mode);
+        }
+        if (f.mode == KeptVertex::shifted)
+            residuals(kSecKeptPos, f.res + 3);
         residuals(kSecNewPos, f.res);
-        residuals(kSecKeptPos, f.res + 3);
+        if (f.mode == KeptVertex::mirrored)
+            residuals(kSecKeptPos, f.res + 3);
         break;
     case RecordType::edge_collapse:
     case RecordType::flip:
@@ -252,8 +305,23 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         if ((il < 0 || ir < 0) && !m.mesh().is_boundary(v))
             return why = "vertex split: a boundary side on an interior vertex", false;
         VertexPos pn, pk;
-        if (!m.from_residuals(m.predict_new(v, il, ir), f.res, pn) ||
-            !m.from_residuals(m.predict_kept(v, pn), f.res + 3, pk))
+        bool ok = true;
+        switch (f.mode)
+        {
+        case KeptVertex::stays:
+            pk = m.position(v);
+            ok = m.from_residuals(m.predict_new(il, ir, f.mode, pk), f.res, pn);
+            break;
+        case KeptVertex::shifted: // kept first (its prediction does not use the new vertex)
+            ok = m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, pk) &&
+                 m.from_residuals(m.predict_new(il, ir, f.mode, pk), f.res, pn);
+            break;
+        case KeptVertex::mirrored:
+            ok = m.from_residuals(m.predict_new(il, ir, f.mode, m.position(v)), f.res, pn) &&
+                 m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, pk);
+            break;
+        }
+        if (!ok)
             return why = "vertex split: position out of range", false;
         try
         {

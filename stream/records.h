@@ -52,8 +52,9 @@ class RecordDecoder
 public:
     /// Starts on a block's sections holding `count` records.
     /// \returns false (with `why`) if the sections cannot hold them.
+    /// `split_modes`: each vertex split starts with a KeptVertex byte (ReplayMesh::split_modes).
     bool open(const std::vector<std::string>& sections, std::uint32_t count, unsigned residual_bucket,
-              std::string& why);
+              bool split_modes, std::string& why);
     std::uint32_t remaining() const { return remaining_; }
     /// Decodes the next record, checks it against `m` and applies it,
     /// journalling its undo when `journal` is given. On false (`why` says
@@ -68,6 +69,7 @@ private:
     struct Fields
     {
         RecordType type;
+        KeptVertex mode;
         std::uint64_t center;
         std::uint64_t code[2];
         std::uint64_t res[6];
@@ -77,6 +79,7 @@ private:
     ByteCursor sec_[kRefinementSections];
     BitReader raw_;
     unsigned residual_bucket_ = 0;
+    bool split_modes_ = false;
     std::uint32_t remaining_ = 0;
     std::int64_t prev_center_ = 0;
 };

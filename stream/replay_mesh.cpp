@@ -198,7 +198,7 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v)
     return {hs + start, n};
 }
 
-VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
+VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const
 {
     const int n = int(ring_n_);
     const std::uint32_t* ids = ring_ids_.data() + ring_off_;
@@ -221,13 +221,13 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
         count = n - ir - 1;
     }
     const int stay = n - count - (il >= 0) - (ir >= 0);
-    const VertexPos c = position(kept);
+    const VertexPos& c = kept_at;
     // Measured best (bits per split, stream_anatomy): 3/16 of the difference
     // when the kept vertex moved to near the edge midpoint; with half-edge
     // collapses, where the new vertex is a whole edge away, the mean of 1/4
     // of it and of the centroid of the new vertex's future ring (moving
     // neighbours, wings, kept).
-    const bool mirror = prediction_ == SplitPrediction::mirror;
+    const bool mirror = mode == KeptVertex::mirrored;
     const double factor = mirror ? 0.1875 : 0.25;
     const int future = count + (il >= 0) + (ir >= 0) + 1;
     VertexPos r;
@@ -307,10 +307,10 @@ VertexPos ReplayMesh::predict_new(Vertex kept, int il, int ir) const
     return r;
 }
 
-VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos) const
+VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const
 {
     const VertexPos c = position(kept);
-    if (prediction_ == SplitPrediction::kept_stays)
+    if (mode != KeptVertex::mirrored)
         return c;
     VertexPos r;
     if (quant_.enabled())

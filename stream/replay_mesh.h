@@ -51,15 +51,25 @@ struct UndoEntry
     std::uint32_t pos[3];
 };
 
-/// How vertex splits predict their positions (file header flag bit 1).
+/// What a vertex split does to its kept vertex: move it from near the edge
+/// midpoint (it undoes an equation-4 collapse: predicted as the mirror image
+/// of the new vertex), leave it (it undoes a half-edge collapse,
+/// CollapsePlacement::endpoint), or shift it (a half-edge collapse whose
+/// vertex the span also relaxed: predicted where it is).
+enum class KeptVertex : std::uint8_t
+{
+    mirrored,
+    stays,
+    shifted,
+};
+
+/// Which vertex splits of a stream say KeptVertex (file header flag bit 1).
 enum class SplitPrediction : std::uint8_t
 {
-    /// The paper's collapses put the merged vertex near the edge midpoint:
-    /// kept's new position mirrors the new vertex through kept.
+    /// None: every kept vertex is KeptVertex::mirrored.
     mirror,
-    /// Half-edge collapses (CollapsePlacement::endpoint) leave the kept
-    /// vertex where it was: it is predicted where it is.
-    kept_stays,
+    /// Each one, in a mode byte (a hierarchy of mostly half-edge collapses).
+    per_split,
 };
 
 class ReplayMesh
@@ -109,15 +119,22 @@ public:
     /// \throws InvalidArgument if the mesh is not in the state right after it.
     void undo(const UndoEntry& entry);
 
+    /// Whether vertex splits carry a KeptVertex mode.
+    bool split_modes() const { return prediction_ == SplitPrediction::per_split; }
+
     /// The prediction of a vertex split's new vertex, from the ring indices of
-    /// the wings in the ring last computed for `kept`: kept's position plus
-    /// a fraction of the difference between the mean of the neighbours that
-    /// move to the new vertex and the mean of those that stay (3/16 for
-    /// SplitPrediction::mirror, 3/8 for kept_stays: measured best).
-    VertexPos predict_new(Vertex kept, int il, int ir) const;
+    /// the wings in the ring last computed (the split's kept vertex k), with k
+    /// taken to be at `kept_at` (where it is, or its new place when shifted):
+    /// k plus 3/16 of the difference between the mean of the neighbours that
+    /// move to the new vertex and the mean of those that stay when k is
+    /// mirrored; else (the new vertex is a whole edge away) the mean of k plus
+    /// 1/4 of that difference and the centroid of the new vertex's future
+    /// ring. Measured best.
+    VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
     /// The prediction of kept's position after a split: the mirror image of
-    /// the new vertex through kept's current position, or that position.
-    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos) const;
+    /// the new vertex through kept's current position, or (stays, shifted)
+    /// that position.
+    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const;
 
     void residuals(const VertexPos& actual, const VertexPos& predicted, std::uint64_t out[3]) const
     {

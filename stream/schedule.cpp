@@ -26,7 +26,8 @@ enum class Next : std::uint8_t
 // Moves worth storing, in log order: a move is dropped when the next thing
 // that happens to its vertex in the stream overwrites or removes it. The
 // stream runs the log backwards, so "next in the stream" is "previous in
-// the log": scan the log forwards.
+// the log": scan the log forwards. (Not when a vertex split overwrites it:
+// measured, the split's neighbours are predicted better when it comes.)
 std::vector<std::uint8_t> moves_to_keep(const std::vector<OpRecord>& recs, std::size_t stop, std::size_t from,
                                         std::size_t vertices)
 {
@@ -60,6 +61,43 @@ std::vector<std::uint8_t> moves_to_keep(const std::vector<OpRecord>& recs, std::
         }
     }
     return keep;
+}
+
+struct Folds
+{
+    std::vector<std::size_t> kept, new_vertex; // per span record: the move a split takes over, or kNoMove
+};
+
+// Moves that a vertex split can take over: the kept move of a vertex whose
+// previous position write in the stream (the next one in the log) is a
+// split that places it, as its kept or new vertex. Clears `keep` for them.
+Folds fold_moves(const std::vector<OpRecord>& recs, std::size_t stop, std::size_t from, std::size_t vertices,
+                 std::vector<std::uint8_t>& keep)
+{
+    Folds f{std::vector<std::size_t>(from - stop, kNoMove), std::vector<std::size_t>(from - stop, kNoMove)};
+    std::vector<std::size_t> pending(vertices, kNoMove);
+    auto at = [&](Vertex v) -> std::size_t& {
+        if (v.idx >= pending.size())
+            pending.resize(v.idx + 1, kNoMove);
+        return pending[v.idx];
+    };
+    for (std::size_t i = stop; i < from; ++i)
+    {
+        const OpRecord& r = recs[i];
+        if (r.kind == OpKind::move && keep[i - stop])
+            at(r.v) = i;
+        else if (r.kind == OpKind::collapse) // the stream splits r.a, re-creating r.v
+        {
+            for (const auto& [v, into] : {std::pair{r.a, &f.kept}, std::pair{r.v, &f.new_vertex}})
+                if (std::size_t& m = at(v); m != kNoMove)
+                {
+                    (*into)[i - stop] = m;
+                    keep[m - stop] = 0;
+                    m = kNoMove;
+                }
+        }
+    }
+    return f;
 }
 
 } // namespace
@@ -112,10 +150,23 @@ std::vector<std::uint32_t> spatial_tiles(const SurfaceMesh& run, std::size_t siz
 } // namespace
 
 std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run,
-                                           std::size_t tile_vertices)
+                                           const ScheduleOptions& options)
 {
     const auto& recs = log.records();
-    const std::vector<std::uint8_t> keep = moves_to_keep(recs, stop, from, run.vertices_size());
+    const std::size_t tile_vertices = options.tile_vertices;
+    std::vector<std::uint8_t> keep = moves_to_keep(recs, stop, from, run.vertices_size());
+    Folds folds;
+    if (options.fold_moves)
+        folds = fold_moves(recs, stop, from, run.vertices_size(), keep);
+    auto scheduled = [&](std::size_t log_index, std::uint32_t wave) {
+        ScheduledRecord s{log_index, wave};
+        if (options.fold_moves)
+        {
+            s.kept_move = folds.kept[log_index - stop];
+            s.new_move = folds.new_vertex[log_index - stop];
+        }
+        return s;
+    };
     std::vector<std::uint32_t> tile_of = spatial_tiles(run, tile_vertices);
     // Per vertex, in stream order: the last record that changed the
     // connectivity around it (last_write), the records that read it since
@@ -261,7 +312,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     if (!tiled) // one tile: the order is the wave order
     {
         for (const Node& node : nodes)
-            out.push_back({node.log_index, node.wave});
+            out.push_back(scheduled(node.log_index, node.wave));
         std::stable_sort(out.begin(), out.end(),
                          [](const ScheduledRecord& a, const ScheduledRecord& b) { return a.wave < b.wave; });
         return out;
@@ -303,7 +354,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
                 group_wave = wave;
                 group_tile = at;
             }
-            out.push_back({nodes[j].log_index, group});
+            out.push_back(scheduled(nodes[j].log_index, group));
             for (std::uint32_t k = succ_start[j]; k < succ_start[j + 1]; ++k)
             {
                 const std::uint32_t s = succ[k];

@@ -7,6 +7,10 @@
 /// the writer may
 ///  - drop a move whose position is overwritten by a later move of the same
 ///    vertex, or whose vertex a later collapse removes, within the span;
+///  - drop a move that directly follows a vertex split placing its vertex,
+///    the split writing the moved position instead (ScheduleOptions): a
+///    position feeds only predictions until the span ends, and the writer
+///    codes against the state the reader has;
 ///  - reorder records that commute. Two records commute when neither
 ///    changes a vertex whose neighbourhood the other reads or changes
 ///    (the sets below), so every order that keeps each such pair in log
@@ -33,10 +37,26 @@
 
 namespace meshres::stream::detail {
 
+inline constexpr std::size_t kNoMove = std::size_t(-1);
+
 struct ScheduledRecord
 {
     std::size_t log_index; ///< the op log record this undoes
     std::uint32_t wave;    ///< records of one wave (a group: consecutive, same number) commute
+    /// A vertex split (log collapse) may take over the next move of its kept
+    /// or new vertex (ScheduleOptions::fold_moves): the log index of that
+    /// move, whose position the split writes instead, or kNoMove.
+    std::size_t kept_move = kNoMove, new_move = kNoMove;
+};
+
+struct ScheduleOptions
+{
+    /// Order tile by tile, about this many vertices each (0: by waves only).
+    std::size_t tile_vertices = 0;
+    /// Let a vertex split write the final position of its kept and new
+    /// vertex when the next position write of that vertex in the span is a
+    /// move, and drop the move: it saves the move's type and first vertex.
+    bool fold_moves = false;
 };
 
 /// Schedules the span that undoes log records [stop, from). `run` is the
@@ -44,7 +64,7 @@ struct ScheduledRecord
 /// left at the state before record `stop`. Returns the kept records by wave
 /// (stable within a wave: stream order).
 ///
-/// `tile_vertices` > 0 orders for locality instead: the span's vertices are
+/// `options.tile_vertices` > 0 orders for locality instead: the span's vertices are
 /// cut into tiles of about that many, consecutive in Morton order of their
 /// positions, and the records go tile by tile, each tile as far as its
 /// records are ready (lowest wave first), so that a reader works on one
@@ -54,6 +74,6 @@ struct ScheduledRecord
 /// Spans with at most `tile_vertices` vertices come out as without tiles.
 /// \throws InvalidArgument if a record does not fit `run`.
 std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, std::size_t from, SurfaceMesh& run,
-                                           std::size_t tile_vertices = 0);
+                                           const ScheduleOptions& options = {});
 
 } // namespace meshres::stream::detail

@@ -103,7 +103,7 @@ public:
         if (collapses_mostly_keep_a_vertex())
         {
             fh.flags |= kFlagKeptStays;
-            prediction_ = detail::SplitPrediction::kept_stays;
+            prediction_ = detail::SplitPrediction::per_split;
         }
         quant_ = fh.quantization();
         // Snapping moves every vertex by at most half a step per axis, so every
@@ -207,14 +207,19 @@ private:
         return {};
     }
 
-    void emit(const OpRecord& r)
+    void emit(const detail::ScheduledRecord& s)
     {
+        const auto& recs = h_.log.records();
+        const OpRecord& r = recs[s.log_index];
         switch (r.kind)
         {
         case OpKind::collapse:
         {
             const Vertex nv = Vertex(reader_.next_id());
-            enc_.split(reader_, rid(r.a), rid(r.c), rid(r.d), r.p[0], r.p[1]);
+            // A move the split takes over: the stream's move restores p[0].
+            const Eigen::Vector3f& new_pos = s.new_move != detail::kNoMove ? recs[s.new_move].p[0] : r.p[0];
+            const Eigen::Vector3f& kept_pos = s.kept_move != detail::kNoMove ? recs[s.kept_move].p[0] : r.p[1];
+            enc_.split(reader_, rid(r.a), rid(r.c), rid(r.d), new_pos, kept_pos);
             if (r.v.idx >= to_reader_.size())
                 to_reader_.resize(r.v.idx + 1, Vertex::invalid_index);
             to_reader_[r.v.idx] = nv.idx;
@@ -246,7 +251,10 @@ private:
         const float after_error = to_input ? snap_error_ : level_error(coarsest - t);
         const auto& recs = h_.log.records();
 
-        std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, opt_.tile_vertices);
+        detail::ScheduleOptions so;
+        so.tile_vertices = opt_.tile_vertices;
+        so.fold_moves = prediction_ == detail::SplitPrediction::per_split;
+        std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, so);
         auto flush = [&](bool ends_level) {
             const std::uint32_t n = enc_.count();
             const BlockState after =
@@ -256,7 +264,7 @@ private:
         };
         // Inside a wave the records commute: sort them by type, then by
         // the reader's number of their first vertex (known when the wave starts).
-        std::vector<std::pair<std::uint64_t, std::size_t>> wave;
+        std::vector<std::pair<std::uint64_t, std::size_t>> wave; // (sort key, index into order)
         std::size_t emitted = 0;
         for (std::size_t i = 0; i < order.size();)
         {
@@ -265,12 +273,12 @@ private:
             for (; j < order.size() && order[j].wave == order[i].wave; ++j)
             {
                 const OpRecord& r = recs[order[j].log_index];
-                wave.push_back({(std::uint64_t(r.kind) << 32) | center(r).idx, order[j].log_index});
+                wave.push_back({(std::uint64_t(r.kind) << 32) | center(r).idx, j});
             }
             std::sort(wave.begin(), wave.end());
             for (const auto& [key, index] : wave)
             {
-                emit(recs[index]);
+                emit(order[index]);
                 ++emitted;
                 if (enc_.count() == opt_.records_per_block && emitted < order.size())
                     flush(false);

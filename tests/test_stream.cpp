@@ -282,7 +282,7 @@ TEST_SUITE("stream")
                 }
             }
             // future and past versions, with a valid checksum
-            for (const std::uint16_t version : {3, 1})
+            for (const std::uint16_t version : {std::uint16_t(stream::kVersion + 1), std::uint16_t(stream::kVersion - 1)})
             {
                 std::string other = good;
                 std::memcpy(other.data() + 4, &version, 2);

@@ -8,6 +8,7 @@
 #include "stream/container.h"
 #include "stream/format.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -18,6 +19,24 @@
 
 using namespace meshres::stream;
 using namespace meshres::stream::detail;
+
+namespace {
+
+// What an ideal order-0 coder of the bytes would take: the bound zstd's
+// Huffman literals approach, without its table costs.
+double order0_bits(const std::string& s)
+{
+    std::uint64_t n[256] = {};
+    for (unsigned char c : s)
+        ++n[c];
+    double bits = 0;
+    for (std::uint64_t k : n)
+        if (k)
+            bits -= double(k) * std::log2(double(k) / double(s.size()));
+    return bits;
+}
+
+} // namespace
 
 int main(int argc, char** argv)
 {
@@ -42,6 +61,7 @@ int main(int argc, char** argv)
     {
         std::uint64_t records = 0, by_type[5] = {0, 0, 0, 0, 0}, stored[kRefinementSections] = {}, raw[kRefinementSections] = {};
         std::uint64_t headers = 0;
+        double entropy_bits[kRefinementSections] = {}; // order-0 entropy of each section's bytes, per block
     };
     std::map<int, Span> spans;
     std::uint64_t finest_vertices = 0, base_bytes[kBaseSections] = {};
@@ -54,14 +74,14 @@ int main(int argc, char** argv)
             break;
         const std::uint8_t* payload = p + off + kBlockHeaderSize;
         const unsigned count = bh.kind == BlockKind::base ? unsigned(kBaseSections) : unsigned(kRefinementSections);
-        // Stored sizes from the section table.
-        const std::uint8_t* t = payload + 1;
-        std::vector<std::uint32_t> stored(count), raw(count);
-        for (unsigned s = 0; s < count; ++s)
+        SectionTable table;
+        if (!read_section_table(payload, bh.stored_size, bh.raw_size, count, table, why))
         {
-            std::memcpy(&stored[s], t + 8 * s, 4);
-            std::memcpy(&raw[s], t + 8 * s + 4, 4);
+            std::fprintf(stderr, "%s: block at byte %zu: %s\n", argv[1], off, why.c_str());
+            return 1;
         }
+        const std::uint32_t* stored = table.stored;
+        const std::uint32_t* raw = table.raw;
         finest_vertices = bh.vertices;
         if (bh.kind == BlockKind::base)
             for (unsigned s = 0; s < count; ++s)
@@ -69,7 +89,7 @@ int main(int argc, char** argv)
         else
         {
             Span& sp = spans[bh.level == kInputLevel ? -1 : int(bh.level)];
-            sp.headers += kBlockHeaderSize + 1 + 8 * count;
+            sp.headers += kBlockHeaderSize + table.table_bytes;
             sp.records += bh.items;
             for (unsigned s = 0; s < count; ++s)
             {
@@ -77,9 +97,13 @@ int main(int argc, char** argv)
                 sp.raw[s] += raw[s];
             }
             if (unpack_sections(payload, bh.stored_size, bh.raw_size, count, sec, why))
+            {
                 for (unsigned char c : sec[kSecTypes])
                     if ((c & 0x7f) <= 4)
                         ++sp.by_type[c & 0x7f];
+                for (unsigned s = 0; s < count; ++s)
+                    sp.entropy_bits[s] += order0_bits(sec[s]);
+            }
         }
         off += kBlockHeaderSize + bh.stored_size;
     }
@@ -109,6 +133,9 @@ int main(int argc, char** argv)
         for (unsigned s = 0; s < kRefinementSections; ++s)
             std::printf(" %s %.2f(%.2f raw)", names[s], 8.0 * double(sp.stored[s]) / double(sp.records),
                         8.0 * double(sp.raw[s]) / double(sp.records));
+        std::printf("\n   order-0 bits/record:");
+        for (unsigned s = 0; s < kRefinementSections; ++s)
+            std::printf(" %s %.2f", names[s], sp.entropy_bits[s] / double(sp.records));
         std::printf("\n");
     }
 }

@@ -97,6 +97,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::string payload = sd::pack_sections(sections, 1, b.raw_size);
         b.stored_size = std::uint32_t(payload.size());
         sd::FileHeader h = seed.header;
+        if (data[0] & 2) // vertex splits with kept-vertex modes
+            h.flags |= kFlagKeptStays;
         h.blocks = 2;
         h.records = records;
         const std::string bytes = sd::serialize(h) + seed.base_block + sd::serialize_block(b, payload);
