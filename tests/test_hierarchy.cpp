@@ -22,11 +22,7 @@ TEST_SUITE("hierarchy")
         so.unevenness = 2.0f;
         so.bump_amplitude = 0.05f;
         const IndexedMesh sphere = gen::make_sphere(so);
-        HierarchyOptions o;
-        o.resolution = 2 * edge_length_stats(sphere).median;
-        o.spread = 0.5 * o.resolution;
-        o.max_shape_change = 0.001 * bbox_diagonal(sphere);
-        o.max_levels = 4;
+        HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 4);
         // The paper's equation-4 placement, and half-edge collapses.
         for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
         {

@@ -49,14 +49,6 @@ Run run(const IndexedMesh& in, const NormalizeOptions& o)
     return r;
 }
 
-NormalizeOptions options_for(const IndexedMesh& in, double l0_factor, double cmax_fraction_of_diagonal)
-{
-    NormalizeOptions o;
-    o.resolution = l0_factor * edge_length_stats(in).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = cmax_fraction_of_diagonal * bbox_diagonal(in);
-    return o;
-}
 
 struct Recorder : MeshOpObserver
 {
@@ -143,7 +135,7 @@ TEST_SUITE("normalizer")
         so.unevenness = 2.0f;
         const IndexedMesh sphere = gen::make_sphere(so);
         const double v0 = enclosed_volume(sphere);
-        NormalizeOptions o = options_for(sphere, 3.0, 0.01);
+        NormalizeOptions o = relative_normalize_options(sphere, 3.0, 0.01);
         o.rounds = 1; // the paper's algorithm alone
         const Run plane = run(sphere, o);
         o.collapse.placement = CollapsePlacement::midpoint;
@@ -184,7 +176,7 @@ TEST_SUITE("normalizer")
         {
             for (const double cmax : {0.001, 0.005})
             {
-                const NormalizeOptions o = options_for(c.mesh, 2.0, cmax);
+                const NormalizeOptions o = relative_normalize_options(c.mesh, 2.0, cmax);
                 const Run r = run(c.mesh, o);
                 const HausdorffResult h = hausdorff(r.out, c.mesh);
                 const TopologySummary t0 = topology_summary(c.mesh), t1 = topology_summary(r.out);
@@ -211,7 +203,7 @@ TEST_SUITE("normalizer")
         ro.width = 64;
         ro.height = 48;
         const IndexedMesh range = gen::make_range_image(ro);
-        const NormalizeOptions o = options_for(range, 3.0, 1e-4);
+        const NormalizeOptions o = relative_normalize_options(range, 3.0, 1e-4);
         const Run r = run(range, o);
         const HausdorffResult h = hausdorff(r.out, range);
         CHECK(h.distance <= o.max_shape_change);
@@ -225,7 +217,7 @@ TEST_SUITE("normalizer")
         so.unevenness = 3.0f;
         so.bump_amplitude = 0.1f;
         const IndexedMesh s = gen::make_sphere(so);
-        const NormalizeOptions o = options_for(s, 2.0, 0.002);
+        const NormalizeOptions o = relative_normalize_options(s, 2.0, 0.002);
         const Run a = run(s, o), b = run(s, o);
         REQUIRE(a.out.positions.size() == b.out.positions.size());
         CHECK(std::memcmp(a.out.positions.data(), b.out.positions.data(), a.out.positions.size() * 12) == 0);
@@ -238,7 +230,7 @@ TEST_SUITE("normalizer")
         so.frequency = 20;
         so.unevenness = 3.0f;
         const IndexedMesh s = gen::make_sphere(so);
-        NormalizeOptions o = options_for(s, 2.0, 0.005);
+        NormalizeOptions o = relative_normalize_options(s, 2.0, 0.005);
         Recorder rec;
         o.observer = &rec;
         const Run r = run(s, o);

@@ -25,10 +25,7 @@ namespace {
 
 void check_round_trips(const IndexedMesh& input, const std::string& name)
 {
-    NormalizeOptions o;
-    o.resolution = 2 * edge_length_stats(input).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = 0.002 * bbox_diagonal(input);
+    NormalizeOptions o = relative_normalize_options(input, 2.0, 0.002);
     OpLog log;
     o.observer = &log;
     SurfaceMesh mesh = build_surface_mesh(input);
@@ -104,9 +101,7 @@ TEST_SUITE("oplog")
         so.frequency = 12;
         so.unevenness = 3.0f;
         const IndexedMesh sphere = gen::make_sphere(so);
-        NormalizeOptions o;
-        o.resolution = 2 * edge_length_stats(sphere).median;
-        o.spread = 0.5 * o.resolution;
+        NormalizeOptions o = relative_normalize_options(sphere, 2.0, 0.0);
         o.max_shape_change = 0.01;
         OpLog log;
         o.observer = &log;

@@ -34,10 +34,7 @@ TEST_SUITE("shared_meshes")
             IndexedMesh in = read_mesh(*path);
             repair(in);
             const EdgeLengthStats s0 = edge_length_stats(in);
-            NormalizeOptions o;
-            o.resolution = 2 * s0.median;
-            o.spread = 0.5 * o.resolution;
-            o.max_shape_change = 0.001 * bbox_diagonal(in);
+            const NormalizeOptions o = relative_normalize_options(in, 2.0, 0.001);
             SurfaceMesh m = build_surface_mesh(in);
             const NormalizeReport r = normalize(m, o);
             const IndexedMesh out = m.to_indexed();

@@ -36,11 +36,7 @@ namespace {
 
 Hierarchy make_hierarchy(const IndexedMesh& m, unsigned levels)
 {
-    HierarchyOptions o;
-    o.resolution = 2 * edge_length_stats(m).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = 0.002 * bbox_diagonal(m);
-    o.max_levels = levels;
+    HierarchyOptions o = relative_hierarchy_options(m, 0.002, levels);
     o.measure_hausdorff = false;
     return build_hierarchy(m, o);
 }
@@ -608,11 +604,7 @@ TEST_SUITE("stream")
     TEST_CASE("half-edge collapses: kept vertices are predicted in place, levels stay exact, the stream shrinks")
     {
         const IndexedMesh m = sample("fandisk.off");
-        HierarchyOptions o;
-        o.resolution = 2 * edge_length_stats(m).median;
-        o.spread = 0.5 * o.resolution;
-        o.max_shape_change = 0.001 * bbox_diagonal(m);
-        o.max_levels = 4;
+        HierarchyOptions o = relative_hierarchy_options(m, 0.001, 4);
         o.measure_hausdorff = false;
         const Hierarchy plane = build_hierarchy(m, o);
         o.normalize.collapse.placement = CollapsePlacement::endpoint;

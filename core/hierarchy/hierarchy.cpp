@@ -12,6 +12,17 @@
 
 namespace meshres {
 
+HierarchyOptions relative_hierarchy_options(const IndexedMesh& input, double diagonal_fraction, unsigned levels)
+{
+    const NormalizeOptions n = relative_normalize_options(input, 2.0, diagonal_fraction);
+    HierarchyOptions o;
+    o.resolution = n.resolution;
+    o.spread = n.spread;
+    o.max_shape_change = n.max_shape_change;
+    o.max_levels = levels;
+    return o;
+}
+
 Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& options)
 {
     if (!(options.resolution > 0) || !(options.spread > 0) || !(options.max_shape_change >= 0))

@@ -56,6 +56,11 @@ struct Hierarchy
     std::vector<HierarchyLevel> levels;
 };
 
+/// Options with lengths relative to `input`, as the command line's defaults
+/// give them: L0 = 2 × its median edge length, LD = L0 / 2, C_0 =
+/// `diagonal_fraction` × its bounding-box diagonal, at most `levels` levels.
+HierarchyOptions relative_hierarchy_options(const IndexedMesh& input, double diagonal_fraction, unsigned levels);
+
 /// Builds the levels. \pre input as for build_surface_mesh.
 /// \throws InvalidArgument on non-positive L0 or LD, negative C_0.
 Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& options);

@@ -10,6 +10,8 @@
 #include "core/normalize/normalizer.h"
 
 #include "core/error.h"
+#include "core/metrics/edge_stats.h"
+#include "core/metrics/hausdorff.h"
 #include "core/normalize/edge_queue.h"
 
 #include <Eigen/Geometry>
@@ -557,6 +559,16 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
         throw InvalidArgument("max shape change (C_MAX) must be >= 0");
     Normalizer n(mesh, options);
     return n.run();
+}
+
+NormalizeOptions relative_normalize_options(const IndexedMesh& input, double resolution_factor,
+                                            double diagonal_fraction)
+{
+    NormalizeOptions o;
+    o.resolution = resolution_factor * edge_length_stats(input).median;
+    o.spread = 0.5 * o.resolution;
+    o.max_shape_change = diagonal_fraction * bbox_diagonal(input);
+    return o;
 }
 
 } // namespace meshres

@@ -6,6 +6,7 @@
 /// the median edge length to L0 and shrink the spread of edge lengths while
 /// the two-sided distance to the input stays below C_MAX.
 
+#include "core/indexed_mesh.h"
 #include "core/normalize/observer.h"
 #include "core/normalize/shape_change.h"
 #include "core/surface_mesh.h"
@@ -108,6 +109,12 @@ struct NormalizeReport
 /// which misses error carried by faces of the star whose edges were not in
 /// the previous VertexStar.)
 NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options);
+
+/// Options with lengths relative to `input`, as the command line states them
+/// ("2x", "0.1%"): L0 = `resolution_factor` × its median edge length,
+/// LD = L0 / 2, C_MAX = `diagonal_fraction` × its bounding-box diagonal.
+NormalizeOptions relative_normalize_options(const IndexedMesh& input, double resolution_factor,
+                                            double diagonal_fraction);
 
 /// The edge-length weight of equation (6), W = exp(−(l − L0)² / LD²), with
 /// the square the printed equation lost.

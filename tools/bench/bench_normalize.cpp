@@ -44,10 +44,7 @@ long g_peak_after_normalize = -1;
 void bench(const std::string& name, const IndexedMesh& in, int repeat)
 {
     const EdgeLengthStats s0 = edge_length_stats(in);
-    NormalizeOptions o;
-    o.resolution = 2 * s0.median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = 0.001 * bbox_diagonal(in);
+    const NormalizeOptions o = relative_normalize_options(in, 2.0, 0.001);
     std::vector<double> times;
     IndexedMesh out;
     NormalizeReport r;

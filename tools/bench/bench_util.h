@@ -23,16 +23,11 @@ inline IndexedMesh read_repaired(const std::filesystem::path& path)
     return m;
 }
 
-/// L0 = 2× the input's median edge, LD = L0 / 2, C_0 = `c0_fraction` of its
-/// bounding-box diagonal, `levels` levels, no Hausdorff measurement (the
+/// relative_hierarchy_options() without Hausdorff measurement (the
 /// benchmarks time the build).
 inline HierarchyOptions relative_hierarchy_options(const IndexedMesh& in, double c0_fraction, unsigned levels)
 {
-    HierarchyOptions o;
-    o.resolution = 2 * edge_length_stats(in).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = c0_fraction * bbox_diagonal(in);
-    o.max_levels = levels;
+    HierarchyOptions o = meshres::relative_hierarchy_options(in, c0_fraction, levels);
     o.measure_hausdorff = false;
     return o;
 }

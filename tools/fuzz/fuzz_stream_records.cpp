@@ -42,11 +42,7 @@ Seed make_seed(int quantize_bits)
     gen::SphereOptions so;
     so.frequency = 6;
     const IndexedMesh sphere = gen::make_sphere(so);
-    HierarchyOptions o;
-    o.resolution = 2 * edge_length_stats(sphere).median;
-    o.spread = 0.5 * o.resolution;
-    o.max_shape_change = 0.01 * bbox_diagonal(sphere);
-    o.max_levels = 2;
+    HierarchyOptions o = relative_hierarchy_options(sphere, 0.01, 2);
     o.measure_hausdorff = false;
     WriteOptions w;
     w.quantize_bits = quantize_bits;
