@@ -180,6 +180,8 @@ TEST_SUITE("cli")
                     d)
                     .code == 0);
         CHECK(fs::file_size(d / "e.mrs") < fs::file_size(mrs));
+        CHECK(run("info " + (d / "e.mrs").string() + " --json", d).out.find("\"split_modes\": true") != std::string::npos);
+        CHECK(run("info " + mrs + " --json", d).out.find("\"split_modes\": false") != std::string::npos);
         const Result sideways =
             run("build " + sample.string() + " -o " + (d / "x.mrs").string() + " --placement sideways -q", d);
         CHECK(sideways.code != 0);

@@ -95,6 +95,8 @@ int run_info(const InfoArgs& a)
         j["quantization"] = {{"bits", si.quantization.bits}, {"step", si.quantization.step}};
     else
         j["quantization"] = nullptr;
+    // Flag bit 1: the hierarchy mostly kept an endpoint per collapse (build --placement endpoint).
+    j["split_modes"] = si.kept_stays;
     j["bbox"] = {{si.bbox_min[0], si.bbox_min[1], si.bbox_min[2]}, {si.bbox_max[0], si.bbox_max[1], si.bbox_max[2]}};
     if (!r.error().empty())
         j["error"] = r.error();
@@ -134,14 +136,14 @@ int run_info(const InfoArgs& a)
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
     }
-    std::printf("%s: version %u, %u levels, %u blocks, %llu records, %llu bytes, %s%s\n", a.input.c_str(),
+    std::printf("%s: version %u, %u levels, %u blocks, %llu records, %llu bytes, %s%s%s\n", a.input.c_str(),
                 unsigned(stream::kVersion), si.levels, si.blocks, (unsigned long long)si.records,
                 (unsigned long long)bytes,
                 si.quantization.enabled() ? ("positions quantized to " + std::to_string(si.quantization.bits) +
                                              " bits (step " + std::to_string(si.quantization.step) + ")")
                                                 .c_str()
                                           : "lossless float32 positions",
-                r.complete() ? "" : " (incomplete)");
+                si.kept_stays ? ", half-edge collapses (split modes)" : "", r.complete() ? "" : " (incomplete)");
     for (const auto& s : j["states"])
         std::printf("  level %-6s record %9s %8s vertices %8s faces  resolution %.6g  spread %.6g  error %.6g  "
                     "bytes %s  %.1f bits/vertex\n",
