@@ -149,7 +149,7 @@ TEST_SUITE("normalizer")
         CHECK(loss_plane < loss_mid);
     }
 
-    TEST_CASE("the accumulated bound holds: independent Hausdorff <= bound <= C_MAX")
+    TEST_CASE("the accumulated bound holds for both placements: independent Hausdorff <= bound <= C_MAX")
     {
         struct Case
         {
@@ -173,10 +173,12 @@ TEST_SUITE("normalizer")
                               {"terrain", gen::make_terrain(terrain)},
                               {"range image", gen::make_range_image(range)}};
         for (const auto& c : cases)
-        {
+            for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
             for (const double cmax : {0.001, 0.005})
             {
-                const NormalizeOptions o = relative_normalize_options(c.mesh, 2.0, cmax);
+                CAPTURE(int(placement));
+                NormalizeOptions o = relative_normalize_options(c.mesh, 2.0, cmax);
+                o.collapse.placement = placement;
                 const Run r = run(c.mesh, o);
                 const HausdorffResult h = hausdorff(r.out, c.mesh);
                 const TopologySummary t0 = topology_summary(c.mesh), t1 = topology_summary(r.out);
@@ -192,7 +194,6 @@ TEST_SUITE("normalizer")
                 CHECK(count_flipped_faces(r.out, c.mesh) == 0);
                 CHECK(std::abs(s1.median - o.resolution) < std::abs(s0.median - o.resolution));
             }
-        }
     }
 
     TEST_CASE("flat regions collapse for free and boundaries keep their shape")
