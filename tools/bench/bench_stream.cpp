@@ -7,7 +7,10 @@
 // stream ordered tile by tile; and extract-to-level-0
 // from the .mrs file next to reading the same level from binary PLY.
 //
-//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint]
+// Each mesh gets a row per collapse placement (equation 4, "plane", and
+// half-edge collapses, "endpoint"), measured one after the other.
+//
+//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint|both]
 //                [--triangles N] [--repeat N]
 
 #include "core/hierarchy/hierarchy.h"
@@ -72,7 +75,7 @@ long draco_bytes(const IndexedMesh& m, const fs::path& dir)
 struct Options
 {
     unsigned levels = 4, rounds = 5;
-    CollapsePlacement placement = CollapsePlacement::plane_projection;
+    std::vector<CollapsePlacement> placements = {CollapsePlacement::plane_projection, CollapsePlacement::endpoint};
     int repeat = 5;
 };
 
@@ -90,11 +93,13 @@ double replay_rate(const std::string& bytes, int repeat, std::uint64_t& records)
     return double(records) / t;
 }
 
-void bench(const std::string& name, const IndexedMesh& in, const Options& opt, const fs::path& tmp)
+void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& opt, CollapsePlacement placement,
+           const fs::path& tmp)
 {
+    const std::string name = mesh_name + (placement == CollapsePlacement::endpoint ? " (endpoint)" : " (plane)");
     HierarchyOptions o = bench_util::relative_hierarchy_options(in, 0.001, opt.levels);
     o.normalize.rounds = opt.rounds;
-    o.normalize.collapse.placement = opt.placement;
+    o.normalize.collapse.placement = placement;
     Hierarchy h;
     const double t_build = median_seconds(1, [&] { h = build_hierarchy(in, o); });
     std::string lossless, q14;
@@ -142,7 +147,7 @@ void bench(const std::string& name, const IndexedMesh& in, const Options& opt, c
     const double v = double(in.n_vertices());
     auto bits = [&](double bytes) { return 8.0 * bytes / v; };
     auto ratio = [](std::size_t a, long b) { return b > 0 ? double(a) / double(b) : -1.0; };
-    std::printf("%-26s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8zu %8ld %5.2f %8llu %9.2e "
+    std::printf("%-37s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8zu %8ld %5.2f %8llu %9.2e "
                 "%9.2e %8zu %9.2e %8.4f %8.4f\n",
                 name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
                 bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
@@ -172,20 +177,24 @@ int main(int argc, char** argv)
         else if (!std::strcmp(argv[i], "--repeat"))
             opt.repeat = std::max(1, std::atoi(argv[i + 1]));
         else if (!std::strcmp(argv[i], "--placement"))
-            opt.placement = !std::strcmp(argv[i + 1], "endpoint") ? CollapsePlacement::endpoint
-                                                                  : CollapsePlacement::plane_projection;
+        {
+            if (!std::strcmp(argv[i + 1], "endpoint"))
+                opt.placements = {CollapsePlacement::endpoint};
+            else if (!std::strcmp(argv[i + 1], "plane"))
+                opt.placements = {CollapsePlacement::plane_projection};
+        }
         else if (!std::strcmp(argv[i], "--triangles"))
             triangles = std::strtoull(argv[i + 1], nullptr, 10);
     }
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
-    std::printf("levels %u, rounds %u, placement %s; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
+    std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
                 "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; level0_s = open .mrs + replay to "
                 "level 0; ply_s = read level 0 from binary PLY\n",
-                opt.levels, opt.rounds, opt.placement == CollapsePlacement::endpoint ? "endpoint" : "plane");
-    std::printf("%-26s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s\n", "mesh",
+                opt.levels, opt.rounds);
+    std::printf("%-37s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s\n", "mesh",
                 "tris", "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v",
                 "ratio", "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "q14t_B", "rec/s q14t",
                 "level0_s", "ply_s");
@@ -211,11 +220,15 @@ int main(int argc, char** argv)
     }
     for (const auto& [name, path] : meshes)
     {
-        bench(name, bench_util::read_repaired(path), opt, tmp);
+        const IndexedMesh in = bench_util::read_repaired(path);
+        for (const CollapsePlacement placement : opt.placements)
+            bench(name, in, opt, placement, tmp);
     }
     if (triangles > 0)
     {
-        bench("generated sphere", gen::make_sphere(gen::benchmark_sphere_options(triangles)), opt, tmp);
+        const IndexedMesh sphere = gen::make_sphere(gen::benchmark_sphere_options(triangles));
+        for (const CollapsePlacement placement : opt.placements)
+            bench("generated sphere", sphere, opt, placement, tmp);
     }
     fs::remove_all(tmp);
 }
