@@ -375,10 +375,16 @@ TEST_SUITE("stream")
         // sizes and checksums: only the record checks stand between them and
         // the mesh.
         const IndexedMesh m = uneven_sphere(8);
-        const Hierarchy h = make_hierarchy(m, 2);
-        for (const int bits : {0, 12})
+        HierarchyOptions o = relative_hierarchy_options(m, 0.002, 2);
+        o.measure_hausdorff = false;
+        const Hierarchy plane = build_hierarchy(m, o);
+        o.normalize.collapse.placement = CollapsePlacement::endpoint; // splits with kept-vertex modes
+        const Hierarchy endpoint = build_hierarchy(m, o);
+        for (const int bits : {0, 12, -12})
         {
-            const std::string good = stream::encode(h, quantized(bits, 64));
+            CAPTURE(bits);
+            const Hierarchy& h = bits < 0 ? endpoint : plane;
+            const std::string good = stream::encode(h, quantized(std::abs(bits), 64));
             // Block offsets.
             std::vector<std::size_t> offsets;
             for (std::size_t off = stream::kFileHeaderSize; off < good.size();)
@@ -388,7 +394,8 @@ TEST_SUITE("stream")
                 std::memcpy(&stored, good.data() + off + 8, 4);
                 off += stream::kBlockHeaderSize + stored;
             }
-            std::mt19937_64 rng(5 + bits);
+            std::mt19937_64 rng(std::uint64_t(5 + bits));
+            CHECK(decode(good, good.size()).info().kept_stays == (bits < 0));
             int errors = 0;
             for (int i = 0; i < 600; ++i)
             {
