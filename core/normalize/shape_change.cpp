@@ -516,8 +516,12 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
         return other;
     if (out.ok)
         return out;
-    // Neither endpoint will do (mostly: a spoke would be too long, as the
-    // vertex moves a whole edge length): equation (4), which moves it half.
+    // Neither endpoint will do because a spoke would be too long (the vertex
+    // moves a whole edge length): equation (4), which moves it half. Other
+    // refusals stand (measured: falling back for them too costs bytes and
+    // does not move level 0's median).
+    if (out.refusal != CollapseRefusal::long_edge && other.refusal != CollapseRefusal::long_edge)
+        return out;
     CollapseRules plane = rules;
     plane.placement = CollapsePlacement::plane_projection;
     return evaluate_directed_collapse(mesh, h0, plane, s, reference_normals);

@@ -43,7 +43,7 @@ enum class CollapsePlacement
     midpoint,
     /// A half-edge collapse: the vertex stays at one endpoint, the one of the
     /// two that bounds the shape change lower; equation (4) when neither is
-    /// allowed (typically a new edge would be too long). Not the paper's: it
+    /// allowed because a new edge would be too long. Not the paper's: it
     /// lets a progressive stream code most positions once, as progressive mesh
     /// coders do, because coarser levels then mostly keep finer positions.
     endpoint,
