@@ -88,7 +88,7 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
         h.bbox_max[i] = get<float>(b + 36 + 4 * i);
     }
     h.quantization_bits = b[48];
-    if ((h.flags & ~(kFlagQuantized | kFlagKeptStays)) != 0)
+    if ((h.flags & ~(kFlagQuantized | kFlagSplitModes)) != 0)
         return why = "unsupported stream flags " + std::to_string(h.flags), false;
     for (int i = 0; i < 3; ++i)
         if (!std::isfinite(h.bbox_min[i]) || !std::isfinite(h.bbox_max[i]) || h.bbox_min[i] > h.bbox_max[i])

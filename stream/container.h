@@ -24,7 +24,7 @@ struct FileHeader
     std::uint8_t quantization_bits = 0; ///< 0 = lossless float32
 
     bool quantized() const { return (flags & kFlagQuantized) != 0; }
-    bool kept_stays() const { return (flags & kFlagKeptStays) != 0; }
+    bool split_modes() const { return (flags & kFlagSplitModes) != 0; }
     Quantization quantization() const;
 };
 

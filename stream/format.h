@@ -28,7 +28,7 @@ inline constexpr std::uint16_t kInputLevel = 0xffff;
 enum : std::uint16_t
 {
     kFlagQuantized = 1, ///< positions on a grid of 2^bits steps over the bounding box
-    kFlagKeptStays = 2, ///< vertex splits predict their kept vertex where it is (half-edge collapses)
+    kFlagSplitModes = 2, ///< every vertex split carries a KeptVertex mode (hierarchies of half-edge collapses)
 };
 inline constexpr int kMinQuantizationBits = 8;
 inline constexpr int kMaxQuantizationBits = 30;

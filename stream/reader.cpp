@@ -26,7 +26,7 @@ StreamInfo stream_info(const FileHeader& h)
     s.bbox_min = Eigen::Vector3f(h.bbox_min[0], h.bbox_min[1], h.bbox_min[2]);
     s.bbox_max = Eigen::Vector3f(h.bbox_max[0], h.bbox_max[1], h.bbox_max[2]);
     s.quantization = h.quantization();
-    s.kept_stays = h.kept_stays();
+    s.split_modes = h.split_modes();
     return s;
 }
 
@@ -58,7 +58,7 @@ bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const 
     try
     {
         mesh.reset(base.mesh, base.grid, info.quantization,
-                   info.kept_stays ? SplitPrediction::per_split : SplitPrediction::mirror);
+                   info.split_modes ? SplitPrediction::per_split : SplitPrediction::mirror);
     }
     catch (const InvalidArgument& e)
     {
@@ -162,7 +162,7 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
     {
         detail::RecordDecoder dec;
         if (!detail::unpack_sections(payload, b.stored_size, b.raw_size, kRefinementSections, sections_, why) ||
-            !dec.open(sections_, b.items, detail::residual_max_bucket(info_.quantization), info_.kept_stays, why))
+            !dec.open(sections_, b.items, detail::residual_max_bucket(info_.quantization), info_.split_modes, why))
             return error_ = where + why, false;
         // Each record is checked before it is applied, so a record that does
         // not fit (possible only in a crafted stream whose checksum still

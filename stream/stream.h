@@ -57,9 +57,10 @@ struct StreamInfo
     std::uint64_t records = 0;
     Eigen::Vector3f bbox_min = Eigen::Vector3f::Zero(), bbox_max = Eigen::Vector3f::Zero();
     Quantization quantization; ///< bits == 0: lossless
-    /// Vertex splits predict their kept vertex where it is (a hierarchy of
-    /// half-edge collapses, CollapsePlacement::endpoint); else mirrored.
-    bool kept_stays = false;
+    /// Every vertex split says whether its kept vertex stays, is mirrored
+    /// or shifted (a hierarchy of mostly half-edge collapses,
+    /// CollapsePlacement::endpoint); else every one is mirrored.
+    bool split_modes = false;
 };
 
 /// Incremental reader: accepts bytes as they arrive and applies every block

@@ -102,7 +102,7 @@ public:
         }
         if (collapses_mostly_keep_a_vertex())
         {
-            fh.flags |= kFlagKeptStays;
+            fh.flags |= kFlagSplitModes;
             prediction_ = detail::SplitPrediction::per_split;
         }
         quant_ = fh.quantization();

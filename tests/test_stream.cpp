@@ -395,7 +395,7 @@ TEST_SUITE("stream")
                 off += stream::kBlockHeaderSize + stored;
             }
             std::mt19937_64 rng(std::uint64_t(5 + bits));
-            CHECK(decode(good, good.size()).info().kept_stays == (bits < 0));
+            CHECK(decode(good, good.size()).info().split_modes == (bits < 0));
             int errors = 0;
             for (int i = 0; i < 600; ++i)
             {
@@ -622,7 +622,7 @@ TEST_SUITE("stream")
             const std::string bytes = stream::encode(endpoint, quantized(bits));
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
-            CHECK(full.info().kept_stays);
+            CHECK(full.info().split_modes);
             const stream::Quantization& q = full.info().quantization;
             CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(bits ? snapped(m, q) : m));
             for (std::size_t k = 0; k < endpoint.levels.size(); ++k)
@@ -639,7 +639,7 @@ TEST_SUITE("stream")
         stream::WriteOptions levels_only = quantized(14);
         levels_only.down_to_input = false;
         const std::string a = stream::encode(plane, levels_only), b = stream::encode(endpoint, levels_only);
-        CHECK_FALSE(decode(a, a.size()).info().kept_stays);
+        CHECK_FALSE(decode(a, a.size()).info().split_modes);
         const double bits_plane = 8.0 * double(a.size()) / double(plane.levels[0].vertices);
         const double bits_endpoint = 8.0 * double(b.size()) / double(endpoint.levels[0].vertices);
         MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4, "

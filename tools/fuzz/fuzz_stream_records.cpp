@@ -94,7 +94,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         b.stored_size = std::uint32_t(payload.size());
         sd::FileHeader h = seed.header;
         if (data[0] & 2) // vertex splits with kept-vertex modes
-            h.flags |= kFlagKeptStays;
+            h.flags |= kFlagSplitModes;
         h.blocks = 2;
         h.records = records;
         const std::string bytes = sd::serialize(h) + seed.base_block + sd::serialize_block(b, payload);

@@ -96,7 +96,7 @@ int run_info(const InfoArgs& a)
     else
         j["quantization"] = nullptr;
     // Flag bit 1: the hierarchy mostly kept an endpoint per collapse (build --placement endpoint).
-    j["split_modes"] = si.kept_stays;
+    j["split_modes"] = si.split_modes;
     j["bbox"] = {{si.bbox_min[0], si.bbox_min[1], si.bbox_min[2]}, {si.bbox_max[0], si.bbox_max[1], si.bbox_max[2]}};
     if (!r.error().empty())
         j["error"] = r.error();
@@ -143,7 +143,7 @@ int run_info(const InfoArgs& a)
                                              " bits (step " + std::to_string(si.quantization.step) + ")")
                                                 .c_str()
                                           : "lossless float32 positions",
-                si.kept_stays ? ", half-edge collapses (split modes)" : "", r.complete() ? "" : " (incomplete)");
+                si.split_modes ? ", half-edge collapses (split modes)" : "", r.complete() ? "" : " (incomplete)");
     for (const auto& s : j["states"])
         std::printf("  level %-6s record %9s %8s vertices %8s faces  resolution %.6g  spread %.6g  error %.6g  "
                     "bytes %s  %.1f bits/vertex\n",
