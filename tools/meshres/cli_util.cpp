@@ -168,24 +168,39 @@ void Progress::finish()
     printed_ = false;
 }
 
+namespace {
+
+// The names --placement takes: one table for the check and the lookup.
+const std::vector<std::pair<std::string, CollapsePlacement>>& placement_names()
+{
+    static const std::vector<std::pair<std::string, CollapsePlacement>> names{
+        {"plane", CollapsePlacement::plane_projection},
+        {"midpoint", CollapsePlacement::midpoint},
+        {"endpoint", CollapsePlacement::endpoint}};
+    return names;
+}
+
+} // namespace
+
 void add_placement_option(CLI::App& sub, std::string& value)
 {
+    std::vector<std::string> names;
+    for (const auto& [name, placement] : placement_names())
+        names.push_back(name);
     sub.add_option("--placement", value,
                    "Collapse placement: plane (the paper's equation 4), midpoint, or endpoint (half-edge "
                    "collapses: coarser levels mostly keep the finer positions, so a stream is 12-30% smaller)")
-        ->check(CLI::IsMember({"plane", "midpoint", "endpoint"}))
+        ->check(CLI::IsMember(names))
         ->capture_default_str();
 }
 
 CollapsePlacement parse_placement(const std::string& value)
 {
-    if (value == "midpoint")
-        return CollapsePlacement::midpoint;
-    if (value == "endpoint")
-        return CollapsePlacement::endpoint;
-    if (value == "plane")
-        return CollapsePlacement::plane_projection;
+    for (const auto& [name, placement] : placement_names())
+        if (name == value)
+            return placement;
     throw InvalidArgument("--placement " + value + ": expected plane, midpoint or endpoint");
 }
+
 
 } // namespace meshres::cli
