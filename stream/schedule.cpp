@@ -100,10 +100,6 @@ Folds fold_moves(const std::vector<OpRecord>& recs, std::size_t stop, std::size_
     return f;
 }
 
-} // namespace
-
-namespace {
-
 // Interleaves the bits of three 10-bit integers (Morton order).
 std::uint32_t spread_bits(std::uint32_t x)
 {

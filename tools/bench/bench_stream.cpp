@@ -182,6 +182,11 @@ int main(int argc, char** argv)
                 opt.placements = {CollapsePlacement::endpoint};
             else if (!std::strcmp(argv[i + 1], "plane"))
                 opt.placements = {CollapsePlacement::plane_projection};
+            else if (std::strcmp(argv[i + 1], "both"))
+            {
+                std::fprintf(stderr, "bench_stream: --placement %s: expected plane, endpoint or both\n", argv[i + 1]);
+                return 2;
+            }
         }
         else if (!std::strcmp(argv[i], "--triangles"))
             triangles = std::strtoull(argv[i + 1], nullptr, 10);
