@@ -51,18 +51,32 @@ int RecordEncoder::ring_index(ReplayMesh& m, Vertex center, Vertex other) const
     throw InvalidArgument("stream: a record's vertices are not neighbours");
 }
 
-void RecordEncoder::put_position(unsigned section, const ReplayMesh& m, const VertexPos& actual,
-                                 const VertexPos& predicted)
+void RecordEncoder::put_residuals(unsigned section, const ReplayMesh& m, const std::uint64_t r[3])
 {
-    std::uint64_t r[3];
-    m.residuals(actual, predicted, r);
-    for (const std::uint64_t v : r)
+    for (int k = 0; k < 3; ++k)
     {
-        if (unsigned(std::bit_width(v)) > m.residual_max_bucket())
+        if (unsigned(std::bit_width(r[k])) > m.residual_max_bucket())
             throw InvalidArgument("stream: a position residual is out of range");
-        put_bucket(sec_[section], raw_, v);
+        put_bucket(sec_[section], raw_, r[k]);
     }
 }
+
+namespace {
+
+// A vertex split's residuals: the new vertex's and (mirrored, shifted) the kept one's.
+struct SplitResiduals
+{
+    std::uint64_t new_vertex[3] = {0, 0, 0}, kept[3] = {0, 0, 0};
+    unsigned bits() const
+    {
+        unsigned b = 0;
+        for (int i = 0; i < 3; ++i)
+            b += unsigned(std::bit_width(new_vertex[i]) + std::bit_width(kept[i]));
+        return b;
+    }
+};
+
+} // namespace
 
 void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
                           const Eigen::Vector3f& kept_pos)
@@ -78,51 +92,50 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     put_head(RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
-    const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos);
+    const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos), now = m.position(kept);
+    // A shifted kept vertex is predicted first, and the new one from its new
+    // place; otherwise the new vertex comes first.
+    auto residuals_for = [&](KeptVertex k) {
+        SplitResiduals r;
+        if (k == KeptVertex::shifted)
+        {
+            m.residuals(pk, m.predict_kept(kept, pn, k), r.kept);
+            m.residuals(pn, m.predict_new(il, ir, k, pk), r.new_vertex);
+            return r;
+        }
+        m.residuals(pn, m.predict_new(il, ir, k, now), r.new_vertex);
+        if (k == KeptVertex::mirrored)
+            m.residuals(pk, m.predict_kept(kept, pn, k), r.kept);
+        return r;
+    };
     KeptVertex mode = KeptVertex::mirrored;
-    if (m.split_modes())
+    SplitResiduals r;
+    if (!m.split_modes())
+        r = residuals_for(mode);
+    else
     {
-        const VertexPos now = m.position(kept);
         if (m.quantized() ? pk.q == now.q : pk.p == now.p)
+        {
             mode = KeptVertex::stays;
+            r = residuals_for(mode);
+        }
         else
         {
             // Mirrored or shifted: whichever codes both positions in fewer
             // bits (an equation-4 collapse, or a half-edge one plus relaxation).
-            auto bits = [&](KeptVertex k) {
-                std::uint64_t rn[3], rk[3];
-                if (k == KeptVertex::shifted)
-                {
-                    m.residuals(pk, m.predict_kept(kept, pn, k), rk);
-                    m.residuals(pn, m.predict_new(il, ir, k, pk), rn);
-                }
-                else
-                {
-                    m.residuals(pn, m.predict_new(il, ir, k, m.position(kept)), rn);
-                    m.residuals(pk, m.predict_kept(kept, pn, k), rk);
-                }
-                unsigned b = 0;
-                for (int i = 0; i < 3; ++i)
-                    b += unsigned(std::bit_width(rn[i]) + std::bit_width(rk[i]));
-                return b;
-            };
-            mode = bits(KeptVertex::shifted) < bits(KeptVertex::mirrored) ? KeptVertex::shifted : KeptVertex::mirrored;
+            const SplitResiduals shifted = residuals_for(KeptVertex::shifted),
+                                 mirrored = residuals_for(KeptVertex::mirrored);
+            mode = shifted.bits() < mirrored.bits() ? KeptVertex::shifted : KeptVertex::mirrored;
+            r = mode == KeptVertex::shifted ? shifted : mirrored;
         }
         sec_[kSecKeptPos].push_back(char(mode));
     }
-    // A shifted kept vertex comes first, and the new one is predicted from
-    // its new place; otherwise the new vertex comes first.
+    // The raw bits follow the order of prediction.
     if (mode == KeptVertex::shifted)
-    {
-        put_position(kSecKeptPos, m, pk, m.predict_kept(kept, pn, mode));
-        put_position(kSecNewPos, m, pn, m.predict_new(il, ir, mode, pk));
-    }
-    else
-    {
-        put_position(kSecNewPos, m, pn, m.predict_new(il, ir, mode, m.position(kept)));
-        if (mode != KeptVertex::stays)
-            put_position(kSecKeptPos, m, pk, m.predict_kept(kept, pn, mode));
-    }
+        put_residuals(kSecKeptPos, m, r.kept);
+    put_residuals(kSecNewPos, m, r.new_vertex);
+    if (mode == KeptVertex::mirrored)
+        put_residuals(kSecKeptPos, m, r.kept);
     m.split(kept, il, ir, pn, pk, nullptr);
 }
 
@@ -158,7 +171,9 @@ void RecordEncoder::move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p)
         throw InvalidArgument("stream: a move does not fit the mesh");
     put_head(RecordType::move, v);
     const VertexPos pv = m.storable(p);
-    put_position(kSecMovePos, m, pv, m.position(v));
+    std::uint64_t r[3];
+    m.residuals(pv, m.position(v), r);
+    put_residuals(kSecMovePos, m, r);
     m.move(v, pv, nullptr);
 }
 

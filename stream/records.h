@@ -38,7 +38,8 @@ public:
 private:
     void put_head(RecordType type, Vertex first);
     int ring_index(ReplayMesh& m, Vertex center, Vertex other) const;
-    void put_position(unsigned section, const ReplayMesh& m, const VertexPos& actual, const VertexPos& predicted);
+    /// Bucket codes three residuals. \throws InvalidArgument when one is out of range.
+    void put_residuals(unsigned section, const ReplayMesh& m, const std::uint64_t r[3]);
 
     std::vector<std::string> sec_;
     BitWriter raw_;
