@@ -11,7 +11,7 @@ namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
 inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
-inline constexpr std::uint16_t kVersion = 3;
+inline constexpr std::uint16_t kVersion = 4;
 inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
 inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
 /// A reader refuses blocks that claim more than this once decompressed.
@@ -69,6 +69,7 @@ enum RefinementSection : unsigned
     kSecNewPos,     ///< 3 buckets per vertex split: the new vertex
     kSecKeptPos,    ///< 3 buckets per vertex split: the kept vertex
     kSecMovePos,    ///< 3 buckets per move
+    kSecAlongNormal, ///< quantized streams: the last bucket of every position, the coordinate along its fan's normal
     kSecRawBits,    ///< the low bits of every bucket-coded value, in record order
     kRefinementSections
 };

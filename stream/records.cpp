@@ -57,7 +57,7 @@ void RecordEncoder::put_residuals(unsigned section, const ReplayMesh& m, const s
     {
         if (unsigned(std::bit_width(r[k])) > m.residual_max_bucket())
             throw InvalidArgument("stream: a position residual is out of range");
-        put_bucket(sec_[section], raw_, r[k]);
+        put_bucket(sec_[k == 2 && m.quantized() ? unsigned(kSecAlongNormal) : section], raw_, r[k]);
     }
 }
 
@@ -89,6 +89,7 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     const int il = wl.is_valid() ? ring_index(m, kept, wl) : -1;
     const int ir = wr.is_valid() ? ring_index(m, kept, wr) : -1;
     m.ring(kept);
+    const FanPlane plane = m.fan_plane(kept);
     put_head(RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
@@ -99,13 +100,13 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
         SplitResiduals r;
         if (k == KeptVertex::shifted)
         {
-            m.residuals(pk, m.predict_kept(kept, pn, k), r.kept);
-            m.residuals(pn, m.predict_new(il, ir, k, pk), r.new_vertex);
+            m.residuals(pk, m.predict_kept(kept, pn, k), plane, now, r.kept);
+            m.residuals(pn, m.predict_new(il, ir, k, pk), plane, pk, r.new_vertex);
             return r;
         }
-        m.residuals(pn, m.predict_new(il, ir, k, now), r.new_vertex);
+        m.residuals(pn, m.predict_new(il, ir, k, now), plane, now, r.new_vertex);
         if (k == KeptVertex::mirrored)
-            m.residuals(pk, m.predict_kept(kept, pn, k), r.kept);
+            m.residuals(pk, m.predict_kept(kept, pn, k), plane, now, r.kept);
         return r;
     };
     KeptVertex mode = KeptVertex::mirrored;
@@ -172,7 +173,9 @@ void RecordEncoder::move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p)
     put_head(RecordType::move, v);
     const VertexPos pv = m.storable(p);
     std::uint64_t r[3];
-    m.residuals(pv, m.position(v), r);
+    m.ring(v);
+    const VertexPos now = m.position(v);
+    m.residuals(pv, now, m.fan_plane(v), now, r);
     put_residuals(kSecMovePos, m, r);
     m.move(v, pv, nullptr);
 }
@@ -189,7 +192,7 @@ std::vector<std::string> RecordEncoder::take()
 }
 
 bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count, unsigned residual_bucket,
-                         bool split_modes, std::string& why)
+                         bool quantized, bool split_modes, std::string& why)
 {
     if (s.size() != kRefinementSections)
         return why = "unexpected section count", false;
@@ -206,6 +209,7 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
             sec_[i] = ByteCursor{p, p + s[i].size(), true};
     }
     residual_bucket_ = residual_bucket;
+    quantized_ = quantized;
     split_modes_ = split_modes;
     remaining_ = count;
     prev_center_ = 0;
@@ -225,7 +229,8 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     f.center = std::uint64_t(center);
     auto residuals = [&](unsigned section, std::uint64_t* out) {
         for (int k = 0; k < 3; ++k)
-            out[k] = get_bucket(sec_[section], raw_, residual_bucket_);
+            out[k] = get_bucket(sec_[k == 2 && quantized_ ? unsigned(kSecAlongNormal) : section], raw_,
+                                residual_bucket_);
     };
     switch (f.type)
     {
@@ -320,20 +325,23 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         if ((il < 0 || ir < 0) && !m.mesh().is_boundary(v))
             return why = "vertex split: a boundary side on an interior vertex", false;
         VertexPos pn, pk;
+        const VertexPos now = m.position(v);
+        const FanPlane plane = m.fan_plane(v);
+        auto new_vertex = [&](const VertexPos& kept_at) {
+            return m.from_residuals(m.predict_new(il, ir, f.mode, kept_at), f.res, plane, kept_at, pn);
+        };
         bool ok = true;
         switch (f.mode)
         {
         case KeptVertex::stays:
-            pk = m.position(v);
-            ok = m.from_residuals(m.predict_new(il, ir, f.mode, pk), f.res, pn);
+            pk = now;
+            ok = new_vertex(pk);
             break;
         case KeptVertex::shifted: // kept first (its prediction does not use the new vertex)
-            ok = m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, pk) &&
-                 m.from_residuals(m.predict_new(il, ir, f.mode, pk), f.res, pn);
+            ok = m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, plane, now, pk) && new_vertex(pk);
             break;
         case KeptVertex::mirrored:
-            ok = m.from_residuals(m.predict_new(il, ir, f.mode, m.position(v)), f.res, pn) &&
-                 m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, pk);
+            ok = new_vertex(now) && m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, plane, now, pk);
             break;
         }
         if (!ok)
@@ -365,7 +373,8 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
     case RecordType::move:
     {
         VertexPos p;
-        if (!m.from_residuals(m.position(v), f.res, p))
+        const VertexPos now = m.position(v);
+        if (!m.from_residuals(now, f.res, m.fan_plane(v), now, p))
             return why = "move: position out of range", false;
         m.move(v, p, journal);
         return true;

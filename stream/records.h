@@ -55,7 +55,7 @@ public:
     /// \returns false (with `why`) if the sections cannot hold them.
     /// `split_modes`: each vertex split starts with a KeptVertex byte (ReplayMesh::split_modes).
     bool open(const std::vector<std::string>& sections, std::uint32_t count, unsigned residual_bucket,
-              bool split_modes, std::string& why);
+              bool quantized, bool split_modes, std::string& why);
     std::uint32_t remaining() const { return remaining_; }
     /// Decodes the next record, checks it against `m` and applies it,
     /// journalling its undo when `journal` is given. On false (`why` says
@@ -80,6 +80,7 @@ private:
     ByteCursor sec_[kRefinementSections];
     BitReader raw_;
     unsigned residual_bucket_ = 0;
+    bool quantized_ = false; // positions' last buckets in kSecAlongNormal
     bool split_modes_ = false;
     std::uint32_t remaining_ = 0;
     std::int64_t prev_center_ = 0;

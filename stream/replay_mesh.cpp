@@ -307,6 +307,122 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     return r;
 }
 
+FanPlane ReplayMesh::fan_plane(Vertex v) const
+{
+    FanPlane plane;
+    const std::size_t n = ring_n_;
+    if (!quant_.enabled() || n < 2)
+        return plane;
+    const std::uint32_t* ids = ring_ids_.data() + ring_off_;
+    const auto& c = grid_[v.idx];
+    // Newell's formula: the sum of the fan's triangle normals (c, a_i, a_i+1)
+    // is the area vector of the polygon of the ring (of c and the ring on a
+    // boundary vertex, whose ring starts at the boundary halfedge), three
+    // products per edge. Integer arithmetic is exact and the same everywhere;
+    // the sums wrap (unsigned) rather than overflow, which only a crafted
+    // ring of millions of entries could make them do. Coordinates are below
+    // 2^30, so each product is below 2^62.
+    std::uint64_t normal[3] = {0, 0, 0};
+    auto edge = [&](const std::array<std::int32_t, 3>& p, const std::array<std::int32_t, 3>& q) {
+        normal[0] += std::uint64_t((std::int64_t(p[1]) - q[1]) * (std::int64_t(p[2]) + q[2]));
+        normal[1] += std::uint64_t((std::int64_t(p[2]) - q[2]) * (std::int64_t(p[0]) + q[0]));
+        normal[2] += std::uint64_t((std::int64_t(p[0]) - q[0]) * (std::int64_t(p[1]) + q[1]));
+    };
+    const auto* prev = &grid_[ids[n - 1]];
+    if (mesh_.is_boundary(v))
+    {
+        edge(*prev, c);
+        prev = &c;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const auto* at = &grid_[ids[i]];
+        edge(*prev, *at);
+        prev = at;
+    }
+    std::int64_t nk[3];
+    std::uint64_t magnitude[3];
+    for (int k = 0; k < 3; ++k)
+    {
+        nk[k] = std::int64_t(normal[k]);
+        magnitude[k] = nk[k] < 0 ? 0 - normal[k] : normal[k];
+    }
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+        if (magnitude[k] > magnitude[axis])
+            axis = k;
+    if (magnitude[axis] == 0)
+        return plane;
+    plane.axis = axis;
+    for (int k = 0; k < 3; ++k)
+        plane.slope[k] = k == axis ? 0.0 : double(nk[k]) / double(nk[axis]);
+    return plane;
+}
+
+namespace {
+
+// The plane's grid coordinate on its axis above `at`'s other two coordinates:
+// floor(h + 0.5) clamped to [0, hi], without a call to floor().
+std::int64_t plane_height(const FanPlane& plane, const GridPoint& anchor, const GridPoint& at, std::int64_t hi)
+{
+    const int z = plane.axis;
+    double h = double(anchor[z]);
+    for (int k = 0; k < 3; ++k)
+        if (k != z)
+            h -= plane.slope[k] * double(at[k] - anchor[k]);
+    const double r = h + 0.5;
+    if (!(r >= 0.0))
+        return 0;
+    return r >= double(hi) ? hi : std::int64_t(r); // truncation is floor here
+}
+
+// The coordinates in the order their residuals are stored: the plane's axis
+// last, the other two in increasing order.
+void stored_order(const FanPlane& plane, int order[3])
+{
+    const int z = plane.axis < 0 ? 2 : plane.axis;
+    order[0] = z == 0 ? 1 : 0;
+    order[1] = z == 2 ? 1 : 2;
+    order[2] = z;
+}
+
+} // namespace
+
+void ReplayMesh::residuals(const VertexPos& actual, const VertexPos& predicted, const FanPlane& plane,
+                           const VertexPos& anchor, std::uint64_t out[3]) const
+{
+    if (plane.axis < 0)
+        return residuals(actual, predicted, out);
+    VertexPos on_plane = predicted;
+    on_plane.q[plane.axis] = plane_height(plane, anchor.q, actual.q, quant_.max_coordinate());
+    std::uint64_t xyz[3];
+    position_residuals(quant_, actual, on_plane, xyz);
+    int order[3];
+    stored_order(plane, order);
+    for (int i = 0; i < 3; ++i)
+        out[i] = xyz[order[i]];
+}
+
+bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t in[3], const FanPlane& plane,
+                                const VertexPos& anchor, VertexPos& out) const
+{
+    if (plane.axis < 0)
+        return from_residuals(predicted, in, out);
+    int order[3];
+    stored_order(plane, order);
+    std::uint64_t xyz[3];
+    for (int i = 0; i < 3; ++i)
+        xyz[order[i]] = in[i];
+    // The two other coordinates first; position_from_residuals checks them.
+    GridPoint at = predicted.q;
+    for (int k = 0; k < 3; ++k)
+        if (k != plane.axis)
+            at[k] += unzigzag(xyz[k]);
+    VertexPos on_plane = predicted;
+    on_plane.q[plane.axis] = plane_height(plane, anchor.q, at, quant_.max_coordinate());
+    return position_from_residuals(quant_, on_plane, xyz, out);
+}
+
 VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const
 {
     const VertexPos c = position(kept);

@@ -72,6 +72,17 @@ enum class SplitPrediction : std::uint8_t
     per_split,
 };
 
+/// The tangent plane of a vertex's fan in a quantized stream, for positions
+/// whose offset from their prediction lies in it (relaxation moves, a kept
+/// vertex that slides, a new vertex an edge away from its kept one): the grid
+/// coordinate along the normal's largest axis is predicted from the other
+/// two. `axis` < 0: none (a lossless stream, or a fan without area).
+struct FanPlane
+{
+    int axis = -1;
+    double slope[3] = {0, 0, 0}; ///< n[k] / n[axis]; |slope| <= 1, 0 at the axis
+};
+
 class ReplayMesh
 {
 public:
@@ -136,6 +147,13 @@ public:
     /// that position.
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const;
 
+    /// The plane of v's fan from the ring last computed. Its normal is the
+    /// sum of the cross products of consecutive ring vertices about v (the
+    /// fan's faces; a boundary vertex's gap skipped), exact in 64-bit integer
+    /// arithmetic on grid coordinates (modulo 2^64).
+    /// \pre ring(v) was the last ring computed.
+    FanPlane fan_plane(Vertex v) const;
+
     void residuals(const VertexPos& actual, const VertexPos& predicted, std::uint64_t out[3]) const
     {
         position_residuals(quant_, actual, predicted, out);
@@ -144,6 +162,13 @@ public:
     {
         return position_from_residuals(quant_, predicted, in, out);
     }
+    /// As above, with the plane's axis coordinate predicted as the height of
+    /// the plane through `anchor` above the point's other two coordinates
+    /// (rounded to the grid, clamped to it); the other two as above.
+    void residuals(const VertexPos& actual, const VertexPos& predicted, const FanPlane& plane,
+                   const VertexPos& anchor, std::uint64_t out[3]) const;
+    bool from_residuals(const VertexPos& predicted, const std::uint64_t in[3], const FanPlane& plane,
+                        const VertexPos& anchor, VertexPos& out) const;
     unsigned residual_max_bucket() const { return detail::residual_max_bucket(quant_); }
     VertexPos storable(const Eigen::Vector3f& p) const { return storable_position(quant_, p); }
 

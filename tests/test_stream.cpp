@@ -100,6 +100,54 @@ nlohmann::json info_json(const fs::path& d, const std::string& mrs)
     return nlohmann::json::parse(info.out);
 }
 
+// Mean bucket (bit length of the zigzag residual) of the refinement blocks'
+// in-plane buckets of new vertices and moves (sections 5 and 7; section 6
+// also holds mode bytes) and of all along-normal ones (section 8).
+struct BucketMeans
+{
+    double in_plane = 0, along_normal = 0;
+    std::uint64_t positions = 0;
+};
+BucketMeans position_bucket_means(const std::string& bytes)
+{
+    using namespace stream;
+    using namespace stream::detail;
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    std::uint64_t sum_plane = 0, n_plane = 0, sum_normal = 0, n_normal = 0;
+    std::string why;
+    std::vector<std::string> sec;
+    for (std::size_t off = kFileHeaderSize; off + kBlockHeaderSize <= bytes.size();)
+    {
+        BlockHeader bh;
+        REQUIRE(parse_block_header(p + off, bh, why));
+        if (bh.kind == BlockKind::refinement)
+        {
+            REQUIRE(unpack_sections(p + off + kBlockHeaderSize, bh.stored_size, bh.raw_size, kRefinementSections, sec,
+                                    why));
+            for (const unsigned s : {unsigned(kSecNewPos), unsigned(kSecMovePos)})
+                for (const unsigned char b : sec[s])
+                {
+                    sum_plane += b;
+                    ++n_plane;
+                }
+            for (const unsigned char b : sec[kSecAlongNormal])
+            {
+                sum_normal += b;
+                ++n_normal;
+            }
+        }
+        off += kBlockHeaderSize + bh.stored_size;
+    }
+    BucketMeans m;
+    m.positions = n_normal;
+    if (n_plane && n_normal)
+    {
+        m.in_plane = double(sum_plane) / double(n_plane);
+        m.along_normal = double(sum_normal) / double(n_normal);
+    }
+    return m;
+}
+
 IndexedMesh sample(const std::string& name)
 {
     IndexedMesh m = read_mesh(test::samples_dir() / name);
@@ -645,6 +693,41 @@ TEST_SUITE("stream")
         MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4, "
                                               << bits_endpoint << " with half-edge collapses");
         CHECK(bits_endpoint < 0.9 * bits_plane);
+    }
+
+    TEST_CASE("quantized positions code their coordinate along the fan normal in fewer bits than the other two")
+    {
+        // The offsets of new vertices and of relaxation moves lie along the
+        // surface: against the fan's tangent plane the third coordinate is
+        // nearly known. On a smooth sphere (coarse enough that curvature keeps
+        // the third residual of equation-4 splits near 3/4 of the others) and
+        // on a CAD part with creases (1/5 to 1/3 of them).
+        struct Case
+        {
+            const char* name;
+            IndexedMesh mesh;
+            double at_most;
+        };
+        const Case cases[] = {{"uneven sphere", uneven_sphere(24), 0.8}, {"fandisk", sample("fandisk.off"), 0.4}};
+        for (const Case& c : cases)
+            for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
+            {
+                CAPTURE(c.name);
+                CAPTURE(int(placement));
+                HierarchyOptions o = relative_hierarchy_options(c.mesh, 0.001, 3);
+                o.measure_hausdorff = false;
+                o.normalize.collapse.placement = placement;
+                const Hierarchy h = build_hierarchy(c.mesh, o);
+                const std::string bytes = stream::encode(h, quantized(14));
+                const BucketMeans m = position_bucket_means(bytes);
+                MESSAGE(std::string(c.name) << std::string(placement == CollapsePlacement::endpoint ? " (endpoint)" : " (plane)")
+                               << ": mean bucket " << m.in_plane << " in the tangent plane, " << m.along_normal
+                               << " along the normal, over " << m.positions << " positions");
+                REQUIRE(m.positions > 1000);
+                CHECK(m.along_normal < c.at_most * m.in_plane);
+                // Lossless streams keep all three coordinates in their own sections.
+                CHECK(position_bucket_means(stream::encode(h, quantized(0))).positions == 0);
+            }
     }
 
     TEST_CASE("build --stop-at-level-0 ends the stream at level 0, exactly")

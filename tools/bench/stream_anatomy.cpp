@@ -55,7 +55,7 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "%s: %s\n", argv[1], why.c_str());
         return 1;
     }
-    static const char* names[] = {"types", "centers", "wingL", "wingR", "ring", "newpos", "keptpos", "movepos", "raw"};
+    static const char* names[] = {"types", "centers", "wingL", "wingR", "ring", "newpos", "keptpos", "movepos", "normal", "raw"};
     static const char* base_names[] = {"gates", "refs", "pos", "raw"};
     struct Span
     {
