@@ -74,6 +74,13 @@ enum RefinementSection : unsigned
     kRefinementSections
 };
 
+/// The section of the k-th (0, 1, 2) stored bucket of a position whose own
+/// section is `own`: the third goes to kSecAlongNormal in a quantized stream.
+inline unsigned position_bucket_section(unsigned own, int k, bool quantized)
+{
+    return k == 2 && quantized ? unsigned(kSecAlongNormal) : own;
+}
+
 /// Sections of the base block's payload, in stored order.
 enum BaseSection : unsigned
 {

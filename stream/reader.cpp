@@ -162,8 +162,7 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
     {
         detail::RecordDecoder dec;
         if (!detail::unpack_sections(payload, b.stored_size, b.raw_size, kRefinementSections, sections_, why) ||
-            !dec.open(sections_, b.items, detail::residual_max_bucket(info_.quantization),
-                                  info_.quantization.enabled(), info_.split_modes, why))
+            !dec.open(sections_, b.items, info_.quantization, info_.split_modes, why))
             return error_ = where + why, false;
         // Each record is checked before it is applied, so a record that does
         // not fit (possible only in a crafted stream whose checksum still

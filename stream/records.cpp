@@ -57,7 +57,7 @@ void RecordEncoder::put_residuals(unsigned section, const ReplayMesh& m, const s
     {
         if (unsigned(std::bit_width(r[k])) > m.residual_max_bucket())
             throw InvalidArgument("stream: a position residual is out of range");
-        put_bucket(sec_[k == 2 && m.quantized() ? unsigned(kSecAlongNormal) : section], raw_, r[k]);
+        put_bucket(sec_[position_bucket_section(section, k, m.quantized())], raw_, r[k]);
     }
 }
 
@@ -191,8 +191,8 @@ std::vector<std::string> RecordEncoder::take()
     return out;
 }
 
-bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count, unsigned residual_bucket,
-                         bool quantized, bool split_modes, std::string& why)
+bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count, const Quantization& quantization,
+                         bool split_modes, std::string& why)
 {
     if (s.size() != kRefinementSections)
         return why = "unexpected section count", false;
@@ -208,8 +208,8 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
         else
             sec_[i] = ByteCursor{p, p + s[i].size(), true};
     }
-    residual_bucket_ = residual_bucket;
-    quantized_ = quantized;
+    residual_bucket_ = residual_max_bucket(quantization);
+    quantized_ = quantization.enabled();
     split_modes_ = split_modes;
     remaining_ = count;
     prev_center_ = 0;
@@ -229,8 +229,7 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     f.center = std::uint64_t(center);
     auto residuals = [&](unsigned section, std::uint64_t* out) {
         for (int k = 0; k < 3; ++k)
-            out[k] = get_bucket(sec_[k == 2 && quantized_ ? unsigned(kSecAlongNormal) : section], raw_,
-                                residual_bucket_);
+            out[k] = get_bucket(sec_[position_bucket_section(section, k, quantized_)], raw_, residual_bucket_);
     };
     switch (f.type)
     {

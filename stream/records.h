@@ -53,9 +53,10 @@ class RecordDecoder
 public:
     /// Starts on a block's sections holding `count` records.
     /// \returns false (with `why`) if the sections cannot hold them.
+    /// `quantization`: the stream's (residual range, along-normal section);
     /// `split_modes`: each vertex split starts with a KeptVertex byte (ReplayMesh::split_modes).
-    bool open(const std::vector<std::string>& sections, std::uint32_t count, unsigned residual_bucket,
-              bool quantized, bool split_modes, std::string& why);
+    bool open(const std::vector<std::string>& sections, std::uint32_t count, const Quantization& quantization,
+              bool split_modes, std::string& why);
     std::uint32_t remaining() const { return remaining_; }
     /// Decodes the next record, checks it against `m` and applies it,
     /// journalling its undo when `journal` is given. On false (`why` says

@@ -392,7 +392,7 @@ void ReplayMesh::residuals(const VertexPos& actual, const VertexPos& predicted, 
                            const VertexPos& anchor, std::uint64_t out[3]) const
 {
     if (plane.axis < 0)
-        return residuals(actual, predicted, out);
+        return position_residuals(quant_, actual, predicted, out);
     VertexPos on_plane = predicted;
     on_plane.q[plane.axis] = plane_height(plane, anchor.q, actual.q, quant_.max_coordinate());
     std::uint64_t xyz[3];
@@ -407,7 +407,7 @@ bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t 
                                 const VertexPos& anchor, VertexPos& out) const
 {
     if (plane.axis < 0)
-        return from_residuals(predicted, in, out);
+        return position_from_residuals(quant_, predicted, in, out);
     int order[3];
     stored_order(plane, order);
     std::uint64_t xyz[3];

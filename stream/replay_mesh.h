@@ -154,19 +154,13 @@ public:
     /// \pre ring(v) was the last ring computed.
     FanPlane fan_plane(Vertex v) const;
 
-    void residuals(const VertexPos& actual, const VertexPos& predicted, std::uint64_t out[3]) const
-    {
-        position_residuals(quant_, actual, predicted, out);
-    }
-    bool from_residuals(const VertexPos& predicted, const std::uint64_t in[3], VertexPos& out) const
-    {
-        return position_from_residuals(quant_, predicted, in, out);
-    }
-    /// As above, with the plane's axis coordinate predicted as the height of
-    /// the plane through `anchor` above the point's other two coordinates
-    /// (rounded to the grid, clamped to it); the other two as above.
+    /// position_residuals() against `predicted`, except that with a plane
+    /// the plane's axis coordinate is predicted as the height of the plane
+    /// through `anchor` above the point's other two coordinates (rounded to
+    /// the grid, clamped to it), and stored last (stored_order in the .cpp).
     void residuals(const VertexPos& actual, const VertexPos& predicted, const FanPlane& plane,
                    const VertexPos& anchor, std::uint64_t out[3]) const;
+    /// Inverse of residuals(); false if the result cannot be stored.
     bool from_residuals(const VertexPos& predicted, const std::uint64_t in[3], const FanPlane& plane,
                         const VertexPos& anchor, VertexPos& out) const;
     unsigned residual_max_bucket() const { return detail::residual_max_bucket(quant_); }
