@@ -30,6 +30,18 @@ float bits_float(std::uint32_t u)
     return f;
 }
 
+// One edge (p, q) of Newell's formula: the area vector of a polygon is the
+// sum over its edges. Integer arithmetic is exact and the same everywhere;
+// the sums wrap (unsigned) rather than overflow, which only a crafted ring
+// of millions of entries could make them do. Coordinates are below 2^30, so
+// each product is below 2^62.
+void newell_edge(std::uint64_t normal[3], const std::array<std::int32_t, 3>& p, const std::array<std::int32_t, 3>& q)
+{
+    normal[0] += std::uint64_t((std::int64_t(p[1]) - q[1]) * (std::int64_t(p[2]) + q[2]));
+    normal[1] += std::uint64_t((std::int64_t(p[2]) - q[2]) * (std::int64_t(p[0]) + q[0]));
+    normal[2] += std::uint64_t((std::int64_t(p[0]) - q[0]) * (std::int64_t(p[1]) + q[1]));
+}
+
 } // namespace
 
 VertexPos storable_position(const Quantization& q, const Eigen::Vector3f& p)
@@ -92,15 +104,13 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
     }
 }
 
-void ReplayMesh::reserve(std::size_t vertices, std::size_t faces)
+void ReplayMesh::reserve(std::size_t splits)
 {
-    // Deleted elements stay in the arrays: a vertex split adds three edges
-    // and two faces whatever the counts, so reserve by what gets added.
-    const std::size_t added = vertices > mesh_.n_vertices() ? vertices - mesh_.n_vertices() : 0;
-    mesh_.reserve(mesh_.vertices_size() + added, mesh_.edges_size() + 3 * added,
-                  std::max(faces, mesh_.faces_size() + 2 * added));
+    // Deleted elements stay in the arrays (collapses free nothing): each
+    // vertex split adds a vertex, three edges and two faces.
+    mesh_.reserve(mesh_.vertices_size() + splits, mesh_.edges_size() + 3 * splits, mesh_.faces_size() + 2 * splits);
     if (quant_.enabled())
-        grid_.reserve(mesh_.vertices_size() + added);
+        grid_.reserve(mesh_.vertices_size() + splits);
 }
 
 VertexPos ReplayMesh::position(Vertex v) const
@@ -148,12 +158,24 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v)
     ring_n_ = 0;
     const Halfedge h0 = mesh_.halfedge(v);
     if (!h0.is_valid())
+    {
+        std::fill(ring_sum_, ring_sum_ + 3, 0);
+        std::fill(ring_normal_, ring_normal_ + 3, 0);
         return {};
+    }
     // Raw writes into buffers that only grow: this walk is the hot loop of replay.
     std::size_t n = 0, start = 0, cap = ring_.size();
     Halfedge* hs = ring_.data();
     std::uint32_t* ids = ring_ids_.data();
     std::uint32_t smallest = Vertex::invalid_index;
+    // Quantized: the ring's coordinate sums and Newell's normal are gathered
+    // on the way, while the walk waits on its next halfedge (fan_plane and
+    // predict_new read them).
+    const bool sums = quant_.enabled();
+    std::int64_t sum[3] = {0, 0, 0};
+    std::uint64_t normal[3] = {0, 0, 0};
+    const std::array<std::int32_t, 3>* first = nullptr;
+    const std::array<std::int32_t, 3>* prev = nullptr;
     Halfedge h = h0;
     do
     {
@@ -176,10 +198,40 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v)
         hs[n] = h;
         ids[n] = w;
         ++n;
+        if (sums)
+        {
+            const auto* at = &grid_[w];
+            sum[0] += (*at)[0];
+            sum[1] += (*at)[1];
+            sum[2] += (*at)[2];
+            if (prev)
+                newell_edge(normal, *prev, *at);
+            else
+                first = at;
+            prev = at;
+        }
         h = mesh_.cw_rotated(h);
     } while (h != h0);
     ring_n_ = n;
     ring_off_ = 0;
+    if (sums)
+    {
+        // Close the polygon: through v itself on a boundary vertex, whose
+        // walk starts at the boundary halfedge (the gap lies between the
+        // last entry and the first).
+        if (mesh_.is_boundary(v))
+        {
+            newell_edge(normal, *prev, grid_[v.idx]);
+            newell_edge(normal, grid_[v.idx], *first);
+        }
+        else
+            newell_edge(normal, *prev, *first);
+        for (int k = 0; k < 3; ++k)
+        {
+            ring_sum_[k] = sum[k];
+            ring_normal_[k] = normal[k];
+        }
+    }
     // A boundary vertex stores its boundary halfedge: that is the start.
     if (start == 0 || mesh_.is_boundary(v))
         return {hs, n};
@@ -235,14 +287,8 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     {
         // Integer sums (exact in any order), then means in double, which
         // IEEE arithmetic rounds the same everywhere: no integer divisions.
-        std::int64_t all[3] = {0, 0, 0}, go[3] = {0, 0, 0};
-        for (int i = 0; i < n; ++i)
-        {
-            const auto& g = grid_[ids[i]];
-            all[0] += g[0];
-            all[1] += g[1];
-            all[2] += g[2];
-        }
+        const std::int64_t* all = ring_sum_; // from ring()
+        std::int64_t go[3] = {0, 0, 0};
         for (int j = 0, i = first; j < count; ++j, i = i + 1 == n ? 0 : i + 1)
         {
             const auto& g = grid_[ids[i]];
@@ -307,39 +353,16 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     return r;
 }
 
-FanPlane ReplayMesh::fan_plane(Vertex v) const
+FanPlane ReplayMesh::fan_plane(Vertex) const
 {
-    FanPlane plane;
-    const std::size_t n = ring_n_;
-    if (!quant_.enabled() || n < 2)
-        return plane;
-    const std::uint32_t* ids = ring_ids_.data() + ring_off_;
-    const auto& c = grid_[v.idx];
     // Newell's formula: the sum of the fan's triangle normals (c, a_i, a_i+1)
     // is the area vector of the polygon of the ring (of c and the ring on a
-    // boundary vertex, whose ring starts at the boundary halfedge), three
-    // products per edge. Integer arithmetic is exact and the same everywhere;
-    // the sums wrap (unsigned) rather than overflow, which only a crafted
-    // ring of millions of entries could make them do. Coordinates are below
-    // 2^30, so each product is below 2^62.
-    std::uint64_t normal[3] = {0, 0, 0};
-    auto edge = [&](const std::array<std::int32_t, 3>& p, const std::array<std::int32_t, 3>& q) {
-        normal[0] += std::uint64_t((std::int64_t(p[1]) - q[1]) * (std::int64_t(p[2]) + q[2]));
-        normal[1] += std::uint64_t((std::int64_t(p[2]) - q[2]) * (std::int64_t(p[0]) + q[0]));
-        normal[2] += std::uint64_t((std::int64_t(p[0]) - q[0]) * (std::int64_t(p[1]) + q[1]));
-    };
-    const auto* prev = &grid_[ids[n - 1]];
-    if (mesh_.is_boundary(v))
-    {
-        edge(*prev, c);
-        prev = &c;
-    }
-    for (std::size_t i = 0; i < n; ++i)
-    {
-        const auto* at = &grid_[ids[i]];
-        edge(*prev, *at);
-        prev = at;
-    }
+    // boundary vertex, whose ring starts at the boundary halfedge); ring()
+    // sums it.
+    FanPlane plane;
+    if (!quant_.enabled() || ring_n_ < 2)
+        return plane;
+    const std::uint64_t* normal = ring_normal_;
     std::int64_t nk[3];
     std::uint64_t magnitude[3];
     for (int k = 0; k < 3; ++k)

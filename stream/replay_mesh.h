@@ -92,8 +92,9 @@ public:
     void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization,
                SplitPrediction prediction);
 
-    /// Room for this many vertices and faces, so that replay does not reallocate.
-    void reserve(std::size_t vertices, std::size_t faces);
+    /// Room for this many more vertex splits, so that replay does not
+    /// reallocate (and copy) the mesh arrays as it grows.
+    void reserve(std::size_t splits);
 
     const SurfaceMesh& mesh() const { return mesh_; }
     const Quantization& quantization() const { return quant_; }
@@ -179,6 +180,8 @@ private:
     std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries from ring_off_
     std::vector<std::uint32_t> ring_ids_; // to_vertex of ring_, same order
     std::size_t ring_n_ = 0, ring_off_ = 0;
+    std::int64_t ring_sum_[3] = {0, 0, 0};     // quantized: the last ring's grid coordinate sums
+    std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
 };
 
 } // namespace meshres::stream::detail

@@ -81,16 +81,20 @@ bool Replayer::index(std::string& why)
         return why = error_.empty() ? "no base block" : error_, false;
     available_ = records;
     reset_to_base(); // throws InputError when the base does not decode
-    // Room for the largest state the block headers announce, within what
-    // the records present could reach and one vertex per byte of the file
-    // (streams hold under 0.5 records per byte; headers are not trusted with
-    // allocations).
-    std::uint64_t most = mesh_.mesh().n_vertices();
-    for (const BlockInfo& b : blocks_)
-        most = std::max<std::uint64_t>(most, b.vertices);
-    most = std::min(most, mesh_.mesh().n_vertices() + std::min<std::uint64_t>(records, bytes_.size()));
-    reserved_vertices_ = std::size_t(most);
-    mesh_.reserve(reserved_vertices_, 0);
+    // Room for the vertex splits ahead. In a block, splits − collapses is the
+    // change in vertex count and splits + collapses ≤ its records, which
+    // bounds its splits; headers are not trusted with allocations, so the
+    // total is also kept within the records present and one per byte of the
+    // file (streams hold under 0.5 records per byte).
+    std::uint64_t splits = 0, before = mesh_.mesh().n_vertices();
+    for (std::size_t i = 1; i < blocks_.size(); ++i)
+    {
+        const std::int64_t r = blocks_[i].records, dv = std::int64_t(blocks_[i].vertices) - std::int64_t(before);
+        splits += std::uint64_t(std::clamp<std::int64_t>((r + dv + 1) / 2, 0, r));
+        before = blocks_[i].vertices;
+    }
+    reserved_splits_ = std::size_t(std::min<std::uint64_t>({splits, records, bytes_.size()}));
+    mesh_.reserve(reserved_splits_);
     return true;
 }
 
@@ -106,8 +110,8 @@ void Replayer::reset_to_base()
     position_ = 0;
     journal_.clear();
     open_ = std::size_t(-1);
-    if (reserved_vertices_)
-        mesh_.reserve(reserved_vertices_, 0);
+    if (reserved_splits_)
+        mesh_.reserve(reserved_splits_);
 }
 
 std::size_t Replayer::block_of(std::uint64_t record) const

@@ -93,7 +93,7 @@ private:
     std::vector<BlockInfo> blocks_;
     std::string error_;
     std::uint64_t available_ = 0, position_ = 0;
-    std::size_t reserved_vertices_ = 0;
+    std::size_t reserved_splits_ = 0; // vertex splits the mesh has room for (index())
     detail::ReplayMesh mesh_;
     std::vector<detail::UndoEntry> journal_; // undoes records [position_ − size, position_)
     // The block being decoded and the record its decoder is at.
