@@ -281,6 +281,10 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     // one costs cache misses on large meshes).
     const bool boundary_wing[2] = {vl.is_valid() && is_boundary(vl), vr.is_valid() && is_boundary(vr)};
     const Halfedge hb = halfedge(v1); // the boundary halfedge when a wing is missing
+    // Only a boundary kept vertex passes a boundary gap to v0 or keeps one:
+    // the split of an interior vertex leaves both interior, and skips the
+    // two ring walks that look for a boundary halfedge.
+    const bool kept_on_boundary = is_boundary(v1);
     // The halfedges that move to the new vertex: clockwise after hr (or from
     // the boundary gap) up to hl (or the boundary gap), exclusive.
     const Halfedge start = vr.is_valid() ? cw_rotated(hr) : hb;
@@ -370,9 +374,12 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     }
 
     vhe_[v0.idx] = e0.idx;
-    adjust_outgoing_halfedge(v0);
     vhe_[v1.idx] = opposite(e0).idx;
-    adjust_outgoing_halfedge(v1);
+    if (kept_on_boundary)
+    {
+        adjust_outgoing_halfedge(v0);
+        adjust_outgoing_halfedge(v1);
+    }
     if (boundary_wing[0])
         adjust_outgoing_halfedge(vl);
     if (boundary_wing[1])
