@@ -23,6 +23,7 @@
 #include "tools/generators/generators.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -80,17 +81,25 @@ struct Options
 };
 
 // Records per second of a full replay through the Replayer (what a viewer
-// uses; no undo journal), index and base included.
+// uses; no undo journal), index and base included. A small mesh replays in
+// about a millisecond, where one run's timing is mostly the machine's noise,
+// so each timed sample repeats the replay for at least 50 ms.
 double replay_rate(const std::string& bytes, int repeat, std::uint64_t& records)
 {
     stream::ReplayerOptions ro;
     ro.undo = false;
-    const double t = median_seconds(repeat, [&] {
+    auto replay = [&] {
         stream::Replayer r(bytes, "bench", ro);
         r.step_to(r.records_available());
         records = r.position();
+    };
+    const double once = median_seconds(1, replay);
+    const int runs = once >= 0.05 ? 1 : int(std::ceil(0.05 / std::max(once, 1e-6)));
+    const double t = median_seconds(repeat, [&] {
+        for (int i = 0; i < runs; ++i)
+            replay();
     });
-    return double(records) / t;
+    return double(records) * runs / t;
 }
 
 void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& opt, CollapsePlacement placement,
@@ -164,8 +173,14 @@ int main(int argc, char** argv)
     std::string data = "../shared/data", samples = "samples";
     Options opt;
     std::size_t triangles = 1'000'000;
-    for (int i = 1; i + 1 < argc; i += 2)
+    const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] "
+                        "[--placement plane|endpoint|both] [--triangles N] [--repeat N]\n";
+    for (int i = 1; i < argc; i += 2)
     {
+        if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
+            return std::printf("%s", usage), 0;
+        if (i + 1 == argc)
+            return std::fprintf(stderr, "bench_stream: %s needs a value\n%s", argv[i], usage), 2;
         if (!std::strcmp(argv[i], "--data"))
             data = argv[i + 1];
         else if (!std::strcmp(argv[i], "--samples"))
@@ -190,6 +205,8 @@ int main(int argc, char** argv)
         }
         else if (!std::strcmp(argv[i], "--triangles"))
             triangles = std::strtoull(argv[i + 1], nullptr, 10);
+        else
+            return std::fprintf(stderr, "bench_stream: unknown option %s\n%s", argv[i], usage), 2;
     }
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
