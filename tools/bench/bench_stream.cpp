@@ -208,8 +208,10 @@ int main(int argc, char** argv)
         else
             return std::fprintf(stderr, "bench_stream: unknown option %s\n%s", argv[i], usage), 2;
     }
+    const int cpu = bench_util::pin_to_current_cpu();
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
+    std::printf("pinned to CPU %d (-1: not pinned); ", cpu);
     std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "

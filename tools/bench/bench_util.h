@@ -12,7 +12,24 @@
 
 #include <filesystem>
 
+#include <sched.h>
+
 namespace meshres::bench_util {
+
+/// Keeps the process on the CPU it runs on and returns that CPU (-1 if the
+/// system refuses). Measured on this 2-vCPU machine: femur replays at
+/// 3.7-3.97 M records/s pinned to either CPU, but at 2.2-3.9 M unpinned,
+/// when the scheduler moves the run to the other CPU and its cold caches.
+inline int pin_to_current_cpu()
+{
+    const int cpu = sched_getcpu();
+    if (cpu < 0)
+        return -1;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    return sched_setaffinity(0, sizeof set, &set) == 0 ? cpu : -1;
+}
 
 /// A mesh file as the benchmarks measure it: read, then repaired.
 /// \throws InputError as read_mesh does.
