@@ -295,7 +295,8 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
     if (!m.is_live(f.center))
         return why = "a record names a vertex the mesh does not have", false;
     const Vertex v(std::uint32_t(f.center));
-    const auto ring = m.ring(v);
+    const bool places = f.type == RecordType::vertex_split || f.type == RecordType::move;
+    const auto ring = m.ring(v, places ? ReplayMesh::RingFor::positions : ReplayMesh::RingFor::connectivity);
     const std::uint64_t n = ring.size();
     switch (f.type)
     {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace meshres::stream::detail {
 
@@ -153,9 +154,11 @@ VertexPos ReplayMesh::saved(const UndoEntry& e) const
     return r;
 }
 
-std::span<const Halfedge> ReplayMesh::ring(Vertex v)
+std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
 {
     ring_n_ = 0;
+    const bool sums = quant_.enabled() && use == RingFor::positions;
+    ring_sums_ = sums || !quant_.enabled();
     const Halfedge h0 = mesh_.halfedge(v);
     if (!h0.is_valid())
     {
@@ -171,7 +174,6 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v)
     // Quantized: the ring's coordinate sums and Newell's normal are gathered
     // on the way, while the walk waits on its next halfedge (fan_plane and
     // predict_new read them).
-    const bool sums = quant_.enabled();
     std::int64_t sum[3] = {0, 0, 0};
     std::uint64_t normal[3] = {0, 0, 0};
     const std::array<std::int32_t, 3>* first = nullptr;
@@ -287,6 +289,8 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     {
         // Integer sums (exact in any order), then means in double, which
         // IEEE arithmetic rounds the same everywhere: no integer divisions.
+        if (!ring_sums_)
+            throw std::logic_error("ReplayMesh::predict_new: the last ring was computed for connectivity only");
         const std::int64_t* all = ring_sum_; // from ring()
         std::int64_t go[3] = {0, 0, 0};
         for (int j = 0, i = first; j < count; ++j, i = i + 1 == n ? 0 : i + 1)
@@ -360,6 +364,8 @@ FanPlane ReplayMesh::fan_plane(Vertex) const
     // boundary vertex, whose ring starts at the boundary halfedge); ring()
     // sums it.
     FanPlane plane;
+    if (!ring_sums_)
+        throw std::logic_error("ReplayMesh::fan_plane: the last ring was computed for connectivity only");
     if (!quant_.enabled() || ring_n_ < 2)
         return plane;
     const std::uint64_t* normal = ring_normal_;

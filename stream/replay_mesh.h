@@ -108,12 +108,22 @@ public:
     }
     VertexPos position(Vertex v) const;
 
+    /// What a ring is computed for: `positions` also gathers what
+    /// fan_plane() and predict_new() read (in a quantized stream, the ring's
+    /// coordinate sums and fan normal); `connectivity` skips that, for
+    /// records that only change connectivity (collapse, flip).
+    enum class RingFor : std::uint8_t
+    {
+        positions,
+        connectivity,
+    };
+
     /// The outgoing halfedges of v in clockwise order from a start that
     /// depends only on the connectivity and the vertex numbers: the boundary
     /// halfedge of a boundary vertex, else the one towards the smallest
     /// vertex number. Ring indices in records count in this order. The span
     /// is valid until the next call.
-    std::span<const Halfedge> ring(Vertex v);
+    std::span<const Halfedge> ring(Vertex v, RingFor use = RingFor::positions);
 
     /// Splits `kept` (SurfaceMesh::vertex_split) with the wings at ring
     /// indices il and ir of ring(kept) (-1: that side is a boundary), moves
@@ -152,7 +162,8 @@ public:
     /// sum of the cross products of consecutive ring vertices about v (the
     /// fan's faces; a boundary vertex's gap skipped), exact in 64-bit integer
     /// arithmetic on grid coordinates (modulo 2^64).
-    /// \pre ring(v) was the last ring computed.
+    /// \pre ring(v) was the last ring computed, for positions.
+    /// \throws std::logic_error if it was computed for connectivity only.
     FanPlane fan_plane(Vertex v) const;
 
     /// position_residuals() against `predicted`, except that with a plane
@@ -182,6 +193,7 @@ private:
     std::size_t ring_n_ = 0, ring_off_ = 0;
     std::int64_t ring_sum_[3] = {0, 0, 0};     // quantized: the last ring's grid coordinate sums
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
+    bool ring_sums_ = false;                   // whether they belong to the last ring
 };
 
 } // namespace meshres::stream::detail

@@ -152,7 +152,10 @@ bool Replayer::open_block(std::size_t b, std::uint64_t record)
 
 bool Replayer::advance()
 {
-    const std::size_t b = block_of(position_);
+    // Most records continue the open block: skip the search for it.
+    const bool in_open = open_ < blocks_.size() && decoder_at_ == position_ &&
+                         position_ < blocks_[open_].first_record + blocks_[open_].records;
+    const std::size_t b = in_open ? open_ : block_of(position_);
     if ((open_ != b || decoder_at_ != position_) && !open_block(b, position_))
     {
         available_ = position_;
