@@ -3,7 +3,7 @@
 // bytes and bits per finest vertex, lossless and quantized to 14 bits, next
 // to draco_encoder -qp 14 -cl 7 on the input; the 14-bit stream of the
 // levels alone (build --stop-at-level-0) next to Draco on the finest level,
-// level 0; replay records per second (median of 5), also of the 14-bit
+// level 0; replay records per second (median of 9), also of the 14-bit
 // stream ordered tile by tile; and extract-to-level-0
 // from the .mrs file next to reading the same level from binary PLY.
 //
@@ -11,7 +11,7 @@
 // half-edge collapses, "endpoint"), measured one after the other.
 //
 //   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint|both]
-//                [--triangles N] [--repeat N]
+//                [--triangles N] [--repeat N] [--only NAME]
 
 #include "core/hierarchy/hierarchy.h"
 #include "tools/bench/bench_util.h"
@@ -77,29 +77,47 @@ struct Options
 {
     unsigned levels = 4, rounds = 5;
     std::vector<CollapsePlacement> placements = {CollapsePlacement::plane_projection, CollapsePlacement::endpoint};
-    int repeat = 5;
+    int repeat = 9;
 };
 
 // Records per second of a full replay through the Replayer (what a viewer
-// uses; no undo journal), index and base included. A small mesh replays in
-// about a millisecond, where one run's timing is mostly the machine's noise,
-// so each timed sample repeats the replay for at least 50 ms.
-double replay_rate(const std::string& bytes, int repeat, std::uint64_t& records)
+// uses; no undo journal), index and base included, for each stream. A
+// small mesh replays in about a millisecond, where one run's timing is
+// mostly the machine's noise, so each timed sample repeats the replay for
+// at least 50 ms; the streams take turns, sample by sample, so that a
+// burst of load on the shared machine hits them alike; the median of
+// `repeat` samples.
+std::vector<double> replay_rates(const std::vector<const std::string*>& streams, int repeat,
+                                 std::vector<std::uint64_t>& records)
 {
     stream::ReplayerOptions ro;
     ro.undo = false;
-    auto replay = [&] {
-        stream::Replayer r(bytes, "bench", ro);
+    records.assign(streams.size(), 0);
+    auto replay = [&](std::size_t i) {
+        stream::Replayer r(*streams[i], "bench", ro);
         r.step_to(r.records_available());
-        records = r.position();
+        records[i] = r.position();
     };
-    const double once = median_seconds(1, replay);
-    const int runs = once >= 0.05 ? 1 : int(std::ceil(0.05 / std::max(once, 1e-6)));
-    const double t = median_seconds(repeat, [&] {
-        for (int i = 0; i < runs; ++i)
-            replay();
-    });
-    return double(records) * runs / t;
+    std::vector<int> runs(streams.size());
+    for (std::size_t i = 0; i < streams.size(); ++i)
+    {
+        const double once = median_seconds(1, [&] { replay(i); });
+        runs[i] = once >= 0.05 ? 1 : int(std::ceil(0.05 / std::max(once, 1e-6)));
+    }
+    std::vector<std::vector<double>> t(streams.size());
+    for (int k = 0; k < repeat; ++k)
+        for (std::size_t i = 0; i < streams.size(); ++i)
+            t[i].push_back(median_seconds(1, [&] {
+                for (int j = 0; j < runs[i]; ++j)
+                    replay(i);
+            }));
+    std::vector<double> rates;
+    for (std::size_t i = 0; i < streams.size(); ++i)
+    {
+        std::sort(t[i].begin(), t[i].end());
+        rates.push_back(double(records[i]) * runs[i] / t[i][t[i].size() / 2]);
+    }
+    return rates;
 }
 
 void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& opt, CollapsePlacement placement,
@@ -126,11 +144,10 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
     wt.tile_vertices = 4096;
     const std::string tiled_q14 = stream::encode(h, wt);
     const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
-    std::uint64_t records_lossless = 0, records_q14 = 0;
-    const double rate_lossless = replay_rate(lossless, repeat, records_lossless);
-    const double rate_q14 = replay_rate(q14, repeat, records_q14);
-    std::uint64_t records_tiled = 0;
-    const double rate_tiled = replay_rate(tiled_q14, repeat, records_tiled);
+    std::vector<std::uint64_t> records;
+    const std::vector<double> rates = replay_rates({&lossless, &q14, &tiled_q14}, repeat, records);
+    const double rate_lossless = rates[0], rate_q14 = rates[1], rate_tiled = rates[2];
+    const std::uint64_t records_q14 = records[1];
 
     // Extract level 0 from the file, next to reading it from binary PLY.
     const fs::path mrs = tmp / "s.mrs", ply = tmp / "level0.ply";
@@ -173,8 +190,9 @@ int main(int argc, char** argv)
     std::string data = "../shared/data", samples = "samples";
     Options opt;
     std::size_t triangles = 1'000'000;
+    std::string only; // measure only the meshes whose name contains this
     const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] "
-                        "[--placement plane|endpoint|both] [--triangles N] [--repeat N]\n";
+                        "[--placement plane|endpoint|both] [--triangles N] [--repeat N] [--only NAME]\n";
     for (int i = 1; i < argc; i += 2)
     {
         if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
@@ -205,6 +223,8 @@ int main(int argc, char** argv)
         }
         else if (!std::strcmp(argv[i], "--triangles"))
             triangles = std::strtoull(argv[i + 1], nullptr, 10);
+        else if (!std::strcmp(argv[i], "--only"))
+            only = argv[i + 1];
         else
             return std::fprintf(stderr, "bench_stream: unknown option %s\n%s", argv[i], usage), 2;
     }
@@ -244,11 +264,13 @@ int main(int argc, char** argv)
     }
     for (const auto& [name, path] : meshes)
     {
+        if (name.find(only) == std::string::npos)
+            continue;
         const IndexedMesh in = bench_util::read_repaired(path);
         for (const CollapsePlacement placement : opt.placements)
             bench(name, in, opt, placement, tmp);
     }
-    if (triangles > 0)
+    if (triangles > 0 && std::string("generated sphere").find(only) != std::string::npos)
     {
         const IndexedMesh sphere = gen::make_sphere(gen::benchmark_sphere_options(triangles));
         for (const CollapsePlacement placement : opt.placements)
