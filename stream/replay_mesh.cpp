@@ -43,6 +43,14 @@ void newell_edge(std::uint64_t normal[3], const std::array<std::int32_t, 3>& p, 
     normal[2] += std::uint64_t((std::int64_t(p[0]) - q[0]) * (std::int64_t(p[1]) + q[1]));
 }
 
+// std::floor, as an integer, inline (baseline x86-64 has no rounding
+// instruction, so std::floor is a library call). \pre |x| < 2^62.
+std::int64_t floor_to_int(double x)
+{
+    const std::int64_t t = std::int64_t(x); // truncates towards zero
+    return double(t) > x ? t - 1 : t;
+}
+
 } // namespace
 
 VertexPos storable_position(const Quantization& q, const Eigen::Vector3f& p)
@@ -262,7 +270,7 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     if (il >= 0 && ir >= 0)
     {
         first = ir + 1 == n ? 0 : ir + 1;
-        count = (il - ir - 1 + n) % n;
+        count = il - ir - 1 + (il > ir ? 0 : n); // (il − ir − 1) mod n, without a division
     }
     else if (ir < 0)
     {
@@ -313,7 +321,7 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
             const double m_go = count ? double(go[k]) * inv_go : here;
             if (mirror)
             {
-                r.q[k] = c.q[k] + std::int64_t(std::floor(factor * (m_go - m_stay)));
+                r.q[k] = c.q[k] + floor_to_int(factor * (m_go - m_stay));
                 continue;
             }
             std::int64_t ring_sum = go[k] + c.q[k];
@@ -321,8 +329,7 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
                 ring_sum += grid_[ids[il]][k];
             if (ir >= 0)
                 ring_sum += grid_[ids[ir]][k];
-            r.q[k] = std::int64_t(
-                std::floor(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future))));
+            r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
         }
         r.p = quant_.to_position(r.q);
         return r;
