@@ -74,15 +74,29 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
     }
     bucket_start = {};
 
+    // The arrays at their final sizes, filled in place (one pass each, not a
+    // push_back per element).
+    std::size_t ne = 0;
+    for (std::size_t i = 0; i < de.size(); ++i)
+        ne += i == 0 || de[i].key != de[i - 1].key;
     SurfaceMesh m;
-    m.reserve(nv, de.size(), nf);
-    for (const auto& p : in.positions)
-        m.add_vertex(p);
-    for (std::size_t f = 0; f < nf; ++f)
-        m.new_face();
+    m.vpos_ = in.positions;
+    m.vhe_.assign(nv, Halfedge::invalid_index);
+    m.vdel_.assign(nv, 0);
+    m.fhe_.assign(nf, Halfedge::invalid_index);
+    m.fdel_.assign(nf, 0);
+    m.hto_.resize(2 * ne);
+    m.hnext_.assign(2 * ne, Halfedge::invalid_index);
+    m.hprev_.assign(2 * ne, Halfedge::invalid_index);
+    m.hface_.assign(2 * ne, Face::invalid_index);
+    m.edel_.assign(ne, 0);
+    std::uint32_t next_edge = 0;
 
     // corner -> halfedge
     std::vector<std::uint32_t> corner_he(3 * nf);
+    // The halfedges without a face, in increasing order: the twins of edges
+    // that only one corner uses.
+    std::vector<std::uint32_t> boundary;
     for (std::size_t i = 0; i < de.size();)
     {
         std::size_t j = i + 1;
@@ -93,7 +107,9 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
         if (j - i > 2)
             throw InvalidArgument("non-manifold edge between vertices " + std::to_string(lo) + " and " +
                                   std::to_string(hi));
-        const Halfedge h = m.new_edge(Vertex(lo), Vertex(hi)); // h: lo->hi
+        const Halfedge h(2 * next_edge++); // h: lo->hi
+        m.hto_[h.idx] = hi;
+        m.hto_[h.idx ^ 1u] = lo;
         for (std::size_t k = i; k < j; ++k)
         {
             const std::uint32_t c = de[k].corner;
@@ -104,6 +120,8 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
                                       " and " + std::to_string(hi));
             corner_he[c] = hh;
         }
+        if (j - i == 1)
+            boundary.push_back(corner_he[de[i].corner] ^ 1u);
         i = j;
     }
 
@@ -122,25 +140,25 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
     corner_he = {};
 
     // Boundary halfedges: each boundary vertex has exactly one outgoing one.
+    // (Edges are numbered in key order, so `boundary` is in increasing
+    // order, as a scan of all halfedges would find them.)
     const std::size_t nh = m.halfedges_size();
-    std::vector<std::uint32_t> boundary_out(nv, Halfedge::invalid_index);
-    for (std::uint32_t h = 0; h < nh; ++h)
+    if (!boundary.empty())
     {
-        if (m.hface_[h] != Face::invalid_index)
-            continue;
-        const std::uint32_t from = m.hto_[h ^ 1u];
         m.has_boundary_ = true;
-        if (boundary_out[from] != Halfedge::invalid_index)
-            throw InvalidArgument("non-manifold vertex " + std::to_string(from) + " (several boundary gaps)");
-        boundary_out[from] = h;
-    }
-    for (std::uint32_t h = 0; h < nh; ++h)
-    {
-        if (m.hface_[h] != Face::invalid_index)
-            continue;
-        const std::uint32_t to = m.hto_[h];
-        m.set_next(Halfedge(h), Halfedge(boundary_out[to]));
-        m.vhe_[m.hto_[h ^ 1u]] = h;
+        std::vector<std::uint32_t> boundary_out(nv, Halfedge::invalid_index);
+        for (const std::uint32_t h : boundary)
+        {
+            const std::uint32_t from = m.hto_[h ^ 1u];
+            if (boundary_out[from] != Halfedge::invalid_index)
+                throw InvalidArgument("non-manifold vertex " + std::to_string(from) + " (several boundary gaps)");
+            boundary_out[from] = h;
+        }
+        for (const std::uint32_t h : boundary)
+        {
+            m.set_next(Halfedge(h), Halfedge(boundary_out[m.hto_[h]]));
+            m.vhe_[m.hto_[h ^ 1u]] = h;
+        }
     }
 
     // One fan per vertex: the rotation around v must visit all its halfedges.
