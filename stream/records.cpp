@@ -42,9 +42,8 @@ void RecordEncoder::put_head(RecordType type, Vertex v)
     ++count_;
 }
 
-int RecordEncoder::ring_index(ReplayMesh& m, Vertex center, Vertex other) const
+int RecordEncoder::ring_index(const ReplayMesh& m, std::span<const Halfedge> ring, Vertex other) const
 {
-    const auto ring = m.ring(center);
     for (std::size_t i = 0; i < ring.size(); ++i)
         if (m.mesh().to_vertex(ring[i]) == other)
             return int(i);
@@ -85,10 +84,10 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
         ((!wl.is_valid() || !wr.is_valid()) && !m.mesh().is_boundary(kept)))
         throw InvalidArgument("stream: a vertex split does not fit the mesh");
     // ring(kept) stays the last ring computed until split() below.
-    const int n = int(m.ring(kept).size());
-    const int il = wl.is_valid() ? ring_index(m, kept, wl) : -1;
-    const int ir = wr.is_valid() ? ring_index(m, kept, wr) : -1;
-    m.ring(kept);
+    const auto ring = m.ring(kept);
+    const int n = int(ring.size());
+    const int il = wl.is_valid() ? ring_index(m, ring, wl) : -1;
+    const int ir = wr.is_valid() ? ring_index(m, ring, wr) : -1;
     const FanPlane plane = m.fan_plane(kept);
     put_head(RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
@@ -144,8 +143,9 @@ void RecordEncoder::collapse(ReplayMesh& m, Vertex removed, Vertex into)
 {
     if (!m.is_live(removed.idx))
         throw InvalidArgument("stream: a collapse does not fit the mesh");
-    const int i = ring_index(m, removed, into);
-    const Halfedge h = m.ring(removed)[std::size_t(i)];
+    const auto ring = m.ring(removed, ReplayMesh::RingFor::connectivity);
+    const int i = ring_index(m, ring, into);
+    const Halfedge h = ring[std::size_t(i)];
     if (!m.mesh().is_collapse_ok(h))
         throw InvalidArgument("stream: a collapse is not allowed here");
     put_head(RecordType::edge_collapse, removed);
@@ -157,8 +157,9 @@ void RecordEncoder::flip(ReplayMesh& m, Vertex a, Vertex b)
 {
     if (!m.is_live(a.idx))
         throw InvalidArgument("stream: a flip does not fit the mesh");
-    const int i = ring_index(m, a, b);
-    const Edge e = SurfaceMesh::edge(m.ring(a)[std::size_t(i)]);
+    const auto ring = m.ring(a, ReplayMesh::RingFor::connectivity);
+    const int i = ring_index(m, ring, b);
+    const Edge e = SurfaceMesh::edge(ring[std::size_t(i)]);
     if (!m.mesh().is_flip_ok(e))
         throw InvalidArgument("stream: a flip is not allowed here");
     put_head(RecordType::flip, a);

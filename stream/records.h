@@ -10,6 +10,7 @@
 #include "stream/bits.h"
 #include "stream/replay_mesh.h"
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,9 @@ public:
 
 private:
     void put_head(RecordType type, Vertex first);
-    int ring_index(ReplayMesh& m, Vertex center, Vertex other) const;
+    /// The index of the halfedge towards `other` in `ring`, a ring of `m`.
+    /// \throws InvalidArgument when `other` is not in it.
+    int ring_index(const ReplayMesh& m, std::span<const Halfedge> ring, Vertex other) const;
     /// Bucket codes three residuals. \throws InvalidArgument when one is out of range.
     void put_residuals(unsigned section, const ReplayMesh& m, const std::uint64_t r[3]);
 
