@@ -88,7 +88,7 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     const int n = int(ring.size());
     const int il = wl.is_valid() ? ring_index(m, ring, wl) : -1;
     const int ir = wr.is_valid() ? ring_index(m, ring, wr) : -1;
-    const FanPlane plane = m.fan_plane(kept);
+    const FanPlane plane = m.fan_plane();
     put_head(RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
@@ -176,7 +176,7 @@ void RecordEncoder::move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p)
     std::uint64_t r[3];
     m.ring(v);
     const VertexPos now = m.position(v);
-    m.residuals(pv, now, m.fan_plane(v), now, r);
+    m.residuals(pv, now, m.fan_plane(), now, r);
     put_residuals(kSecMovePos, m, r);
     m.move(v, pv, nullptr);
 }
@@ -327,7 +327,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             return why = "vertex split: a boundary side on an interior vertex", false;
         VertexPos pn, pk;
         const VertexPos now = m.position(v);
-        const FanPlane plane = m.fan_plane(v);
+        const FanPlane plane = m.fan_plane();
         auto new_vertex = [&](const VertexPos& kept_at) {
             return m.from_residuals(m.predict_new(il, ir, f.mode, kept_at), f.res, plane, kept_at, pn);
         };
@@ -375,7 +375,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
     {
         VertexPos p;
         const VertexPos now = m.position(v);
-        if (!m.from_residuals(now, f.res, m.fan_plane(v), now, p))
+        if (!m.from_residuals(now, f.res, m.fan_plane(), now, p))
             return why = "move: position out of range", false;
         m.move(v, p, journal);
         return true;

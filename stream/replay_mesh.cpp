@@ -224,12 +224,13 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     } while (h != h0);
     ring_n_ = n;
     ring_off_ = 0;
+    const bool boundary = mesh_.is_boundary(v);
     if (sums)
     {
         // Close the polygon: through v itself on a boundary vertex, whose
         // walk starts at the boundary halfedge (the gap lies between the
         // last entry and the first).
-        if (mesh_.is_boundary(v))
+        if (boundary)
         {
             newell_edge(normal, *prev, grid_[v.idx]);
             newell_edge(normal, grid_[v.idx], *first);
@@ -243,7 +244,7 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
         }
     }
     // A boundary vertex stores its boundary halfedge: that is the start.
-    if (start == 0 || mesh_.is_boundary(v))
+    if (start == 0 || boundary)
         return {hs, n};
     // Append the entries before the start, so that the ring from the start
     // is contiguous (cheaper than rotating a handful of elements).
@@ -364,7 +365,7 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     return r;
 }
 
-FanPlane ReplayMesh::fan_plane(Vertex) const
+FanPlane ReplayMesh::fan_plane() const
 {
     // Newell's formula: the sum of the fan's triangle normals (c, a_i, a_i+1)
     // is the area vector of the polygon of the ring (of c and the ring on a

@@ -158,13 +158,13 @@ public:
     /// that position.
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const;
 
-    /// The plane of v's fan from the ring last computed. Its normal is the
-    /// sum of the cross products of consecutive ring vertices about v (the
-    /// fan's faces; a boundary vertex's gap skipped), exact in 64-bit integer
-    /// arithmetic on grid coordinates (modulo 2^64).
-    /// \pre ring(v) was the last ring computed, for positions.
-    /// \throws std::logic_error if it was computed for connectivity only.
-    FanPlane fan_plane(Vertex v) const;
+    /// The plane of the fan of the vertex whose ring was last computed. Its
+    /// normal is the sum of the cross products of consecutive ring vertices
+    /// about that vertex (the fan's faces; a boundary vertex's gap skipped),
+    /// exact in 64-bit integer arithmetic on grid coordinates (modulo 2^64),
+    /// gathered by ring().
+    /// \throws std::logic_error if the last ring was computed for connectivity only.
+    FanPlane fan_plane() const;
 
     /// position_residuals() against `predicted`, except that with a plane
     /// the plane's axis coordinate is predicted as the height of the plane

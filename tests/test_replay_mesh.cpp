@@ -97,7 +97,7 @@ TEST_SUITE("replay mesh")
                 for (int k = 1; k < 3; ++k)
                     if (std::abs(n[k]) > std::abs(n[axis]))
                         axis = k;
-                const FanPlane plane = m.fan_plane(v);
+                const FanPlane plane = m.fan_plane();
                 bool same = plane.axis == (n[axis] == 0 ? -1 : axis);
                 for (int k = 0; same && plane.axis >= 0 && k < 3; ++k)
                     same = plane.slope[k] == (k == axis ? 0.0 : double(n[k]) / double(n[axis]));
@@ -121,15 +121,15 @@ TEST_SUITE("replay mesh")
         const Vertex v(0);
         const std::size_t n = q.ring(v, ReplayMesh::RingFor::connectivity).size();
         REQUIRE(n >= 3);
-        CHECK_THROWS_AS(q.fan_plane(v), std::logic_error);
+        CHECK_THROWS_AS(q.fan_plane(), std::logic_error);
         CHECK_THROWS_AS(q.predict_new(0, 2, KeptVertex::stays, q.position(v)), std::logic_error);
         q.ring(v);
-        CHECK(q.fan_plane(v).axis >= 0);
+        CHECK(q.fan_plane().axis >= 0);
         CHECK_NOTHROW(q.predict_new(0, 2, KeptVertex::stays, q.position(v)));
 
         // Lossless streams have no fan plane, whatever the ring was for.
         ReplayMesh lossless = quantized_replay_mesh(gen::make_sphere(sphere), 0);
         lossless.ring(v, ReplayMesh::RingFor::connectivity);
-        CHECK(lossless.fan_plane(v).axis == -1);
+        CHECK(lossless.fan_plane().axis == -1);
     }
 }
