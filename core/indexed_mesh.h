@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace meshres {
@@ -26,5 +27,18 @@ struct IndexedMesh
     std::size_t n_vertices() const { return positions.size(); }
     std::size_t n_faces() const { return triangles.size(); }
 };
+
+/// The axis-aligned bounding box of `positions` as (min, max), exact float
+/// values per axis, referenced or not. \pre positions is not empty.
+inline std::pair<Eigen::Vector3f, Eigen::Vector3f> position_bounds(const std::vector<Eigen::Vector3f>& positions)
+{
+    Eigen::Vector3f lo = positions.front(), hi = positions.front();
+    for (const Eigen::Vector3f& p : positions)
+    {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    return {lo, hi};
+}
 
 } // namespace meshres

@@ -23,12 +23,7 @@ namespace {
 // starts from it.
 ReplayMesh quantized_replay_mesh(const IndexedMesh& in, int bits)
 {
-    Eigen::Vector3f lo = in.positions[0], hi = in.positions[0];
-    for (const Eigen::Vector3f& p : in.positions)
-    {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
+    const auto [lo, hi] = position_bounds(in.positions);
     const Quantization q = bits > 0 ? Quantization::over_box(bits, lo, hi) : Quantization{};
     IndexedMesh base = in;
     std::vector<GridPoint> grid;

@@ -150,11 +150,7 @@ double draco_quantization_step(const IndexedMesh& mesh, int bits)
         throw InvalidArgument("draco_quantization_step: bits must be 1..30");
     if (mesh.positions.empty())
         return 0;
-    Eigen::Vector3f lo = mesh.positions.front(), hi = lo;
-    for (const auto& p : mesh.positions) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-    }
+    const auto [lo, hi] = position_bounds(mesh.positions);
     const double extent = (hi - lo).cast<double>().maxCoeff();
     return extent / double((std::uint64_t{1} << bits) - 1);
 }

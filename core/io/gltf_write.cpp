@@ -90,17 +90,6 @@ void validate_mesh(const IndexedMesh* mesh, std::size_t index)
                                       std::to_string(v) + " but the mesh has " + std::to_string(n));
 }
 
-/// The bounding box of float positions, as the accessor's exact min/max.
-std::pair<Eigen::Vector3f, Eigen::Vector3f> bounds(const std::vector<Eigen::Vector3f>& p)
-{
-    Eigen::Vector3f lo = p.front(), hi = p.front();
-    for (const auto& v : p) {
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
-    }
-    return {lo, hi};
-}
-
 /// The grid of KHR_mesh_quantization positions: p = translation + scale * q.
 struct Grid
 {
@@ -110,7 +99,7 @@ struct Grid
 
 Grid quantization_grid(const IndexedMesh& mesh)
 {
-    const auto [lo, hi] = bounds(mesh.positions);
+    const auto [lo, hi] = position_bounds(mesh.positions);
     Grid g;
     g.translation = ((lo.cast<double>() + hi.cast<double>()) * 0.5).cast<float>();
     const double extent = (hi - lo).cast<double>().maxCoeff();
@@ -180,7 +169,7 @@ struct Encoder
     {
         const DracoEncoded enc = encode_draco_int16(qp, qn, tris, options.draco_options.compression_level);
         const DracoDecoded dec = decode_draco(enc.bytes, "Draco payload", enc.position_id, enc.normal_id);
-        const auto [lo, hi] = bounds(dec.mesh.positions); // integral values
+        const auto [lo, hi] = position_bounds(dec.mesh.positions); // integral values
         const int view = bin.add(views, enc.bytes.data(), enc.bytes.size(), 0);
         auto ints = [](const Eigen::Vector3f& v) {
             return json::array({std::lround(v.x()), std::lround(v.y()), std::lround(v.z())});
@@ -218,7 +207,7 @@ struct Encoder
             // Decode our own payload: the accessors must describe what a client gets back.
             const DracoDecoded dec = decode_draco(enc.bytes, "Draco payload", enc.position_id, enc.normal_id);
             const int view = bin.add(views, enc.bytes.data(), enc.bytes.size(), 0);
-            const auto [lo, hi] = bounds(dec.mesh.positions);
+            const auto [lo, hi] = position_bounds(dec.mesh.positions);
             attributes["POSITION"] = add_accessor(json{{"componentType", kFloat},
                                                        {"count", dec.mesh.n_vertices()},
                                                        {"type", "VEC3"},
@@ -283,7 +272,7 @@ struct Encoder
                                       {"type", "VEC3"}});
             }
         } else {
-            const auto [lo, hi] = bounds(mesh.positions);
+            const auto [lo, hi] = position_bounds(mesh.positions);
             std::string data;
             data.reserve(n * 12);
             for (const auto& p : mesh.positions)
@@ -362,7 +351,7 @@ double gltf_quantization_step(const IndexedMesh& mesh)
 {
     if (mesh.positions.empty())
         return 0;
-    const auto [lo, hi] = bounds(mesh.positions);
+    const auto [lo, hi] = position_bounds(mesh.positions);
     return (hi - lo).cast<double>().maxCoeff() / 65534.0;
 }
 
