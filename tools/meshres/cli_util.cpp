@@ -202,5 +202,4 @@ CollapsePlacement parse_placement(const std::string& value)
     throw InvalidArgument("--placement " + value + ": expected plane, midpoint or endpoint");
 }
 
-
 } // namespace meshres::cli
