@@ -89,6 +89,7 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     const int il = wl.is_valid() ? ring_index(m, ring, wl) : -1;
     const int ir = wr.is_valid() ? ring_index(m, ring, wr) : -1;
     const FanPlane plane = m.fan_plane();
+    const bool interior = il >= 0 && ir >= 0;
     put_head(RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
@@ -99,19 +100,22 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
         SplitResiduals r;
         if (k == KeptVertex::shifted)
         {
-            m.residuals(pk, m.predict_kept(kept, pn, k), plane, now, r.kept);
+            m.residuals(pk, m.predict_kept(kept, pn, k, plane, interior), plane, now, r.kept);
             m.residuals(pn, m.predict_new(il, ir, k, pk), plane, pk, r.new_vertex);
             return r;
         }
         m.residuals(pn, m.predict_new(il, ir, k, now), plane, now, r.new_vertex);
         if (k == KeptVertex::mirrored)
-            m.residuals(pk, m.predict_kept(kept, pn, k), plane, now, r.kept);
+            m.residuals(pk, m.predict_kept(kept, pn, k, plane, interior), plane, now, r.kept);
         return r;
     };
     KeptVertex mode = KeptVertex::mirrored;
     SplitResiduals r;
     if (!m.split_modes())
+    {
+        mode = m.implied_mode(kept, interior);
         r = residuals_for(mode);
+    }
     else
     {
         if (m.quantized() ? pk.q == now.q : pk.p == now.p)
@@ -130,11 +134,14 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
         }
         sec_[kSecKeptPos].push_back(char(mode));
     }
-    // The raw bits follow the order of prediction.
-    if (mode == KeptVertex::shifted)
+    // The raw bits follow the order of prediction when a mode byte says it;
+    // an implied mode is known only with the mesh, which reading the fields
+    // does not need, so the new vertex then always comes first.
+    const bool kept_first = mode == KeptVertex::shifted && m.split_modes();
+    if (kept_first)
         put_residuals(kSecKeptPos, m, r.kept);
     put_residuals(kSecNewPos, m, r.new_vertex);
-    if (mode == KeptVertex::mirrored)
+    if (!kept_first && mode != KeptVertex::stays)
         put_residuals(kSecKeptPos, m, r.kept);
     m.split(kept, il, ir, pn, pk, nullptr);
 }
@@ -325,6 +332,9 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         }
         if ((il < 0 || ir < 0) && !m.mesh().is_boundary(v))
             return why = "vertex split: a boundary side on an interior vertex", false;
+        const bool interior = il >= 0 && ir >= 0;
+        if (!m.split_modes())
+            f.mode = m.implied_mode(v, interior); // read() stored the new vertex's residuals first either way
         VertexPos pn, pk;
         const VertexPos now = m.position(v);
         const FanPlane plane = m.fan_plane();
@@ -339,10 +349,12 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             ok = new_vertex(pk);
             break;
         case KeptVertex::shifted: // kept first (its prediction does not use the new vertex)
-            ok = m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, plane, now, pk) && new_vertex(pk);
+            ok = m.from_residuals(m.predict_kept(v, pn, f.mode, plane, interior), f.res + 3, plane, now, pk) &&
+                 new_vertex(pk);
             break;
         case KeptVertex::mirrored:
-            ok = new_vertex(now) && m.from_residuals(m.predict_kept(v, pn, f.mode), f.res + 3, plane, now, pk);
+            ok = new_vertex(now) &&
+                 m.from_residuals(m.predict_kept(v, pn, f.mode, plane, interior), f.res + 3, plane, now, pk);
             break;
         }
         if (!ok)

@@ -460,19 +460,39 @@ bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t 
     return position_from_residuals(quant_, on_plane, xyz, out);
 }
 
-VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const
+VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
+                                   bool interior_edge) const
 {
     const VertexPos c = position(kept);
     if (mode != KeptVertex::mirrored)
         return c;
     VertexPos r;
-    if (quant_.enabled())
+    if (!quant_.enabled())
     {
-        r.q = 2 * c.q - new_pos.q;
-        r.p = quant_.to_position(r.q);
-    }
-    else
         r.p = (2.0 * c.p.cast<double>() - new_pos.p.cast<double>()).cast<float>();
+        return r;
+    }
+    r.q = 2 * c.q - new_pos.q;
+    if (plane.axis >= 0 && interior_edge)
+    {
+        // With m = (the slopes, 1 on the axis), normal to the plane
+        // z = c_z − Σ s_k (u_k − c_k): h = (new − c)·m, and the new vertex's
+        // offset along the normal is h m / |m|². The axis coordinate is coded
+        // against the plane (residuals()), so only the other two shift.
+        const int z = plane.axis;
+        double h = double(new_pos.q[z] - c.q[z]), m2 = 1.0;
+        for (int k = 0; k < 3; ++k)
+            if (k != z)
+            {
+                h += plane.slope[k] * double(new_pos.q[k] - c.q[k]);
+                m2 += plane.slope[k] * plane.slope[k];
+            }
+        const double shift = 1.5 * h / m2; // 3/4 of twice the offset, per unit of m
+        for (int k = 0; k < 3; ++k)
+            if (k != z)
+                r.q[k] += floor_to_int(plane.slope[k] * shift + 0.5);
+    }
+    r.p = quant_.to_position(r.q);
     return r;
 }
 

@@ -143,6 +143,16 @@ public:
 
     /// Whether vertex splits carry a KeptVertex mode.
     bool split_modes() const { return prediction_ == SplitPrediction::per_split; }
+    /// What a split without a mode byte does to its kept vertex. The
+    /// normalizer keeps a boundary endpoint where it is when it collapses an
+    /// interior edge (equation 4 applies between interior vertices and along
+    /// boundary edges), so such a split is KeptVertex::shifted: kept coded
+    /// against where it is. Otherwise mirrored.
+    /// \pre ring(kept) was the last ring computed.
+    KeptVertex implied_mode(Vertex kept, bool interior_edge) const
+    {
+        return interior_edge && mesh_.is_boundary(kept) ? KeptVertex::shifted : KeptVertex::mirrored;
+    }
 
     /// The prediction of a vertex split's new vertex, from the ring indices of
     /// the wings in the ring last computed (the split's kept vertex k), with k
@@ -153,10 +163,16 @@ public:
     /// 1/4 of that difference and the centroid of the new vertex's future
     /// ring. Measured best.
     VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
-    /// The prediction of kept's position after a split: the mirror image of
-    /// the new vertex through kept's current position, or (stays, shifted)
-    /// that position.
-    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode) const;
+    /// The prediction of kept's position after a split: (stays, shifted)
+    /// where it is; (mirrored) the mirror image of the new vertex through
+    /// kept's current position c. In a quantized stream with a fan plane and
+    /// both wings (an interior edge), the mirror image is shifted by 3/4 of
+    /// twice the new vertex's offset along the plane's normal: equation 4 put
+    /// c off the chord's midpoint along the surface normal, by about the
+    /// amount the new vertex lies off c's tangent plane. Measured best
+    /// (stream_anatomy, FORMAT.md).
+    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
+                           bool interior_edge) const;
 
     /// The plane of the fan of the vertex whose ring was last computed. Its
     /// normal is the sum of the cross products of consecutive ring vertices

@@ -7,8 +7,11 @@
 #include "stream/replay_mesh.h"
 #include "tools/generators/generators.h"
 
+#include <Eigen/Geometry>
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -106,6 +109,107 @@ TEST_SUITE("replay mesh")
             if (std::string(name) != "uneven sphere")
                 CHECK(on_boundary > 0);
         }
+    }
+
+    TEST_CASE("a mirrored kept vertex on a curved surface is predicted off the mirror image, towards the chord")
+    {
+        // An equation-4 collapse leaves its vertex c on the surface, so the two
+        // endpoints of the edge it undoes lie on one side of c's tangent plane,
+        // and the mirror image 2c − new misses the kept endpoint by twice the
+        // chord's sagitta along the normal. Fans on a unit sphere, turned every
+        // way, so that the normal is seldom a grid axis: the shifted prediction
+        // must remove most of the in-plane part of that miss; on a flat fan
+        // there is nothing to remove.
+        std::mt19937_64 rng(11);
+        std::normal_distribution<double> gauss;
+        auto unit = [&] {
+            Eigen::Vector3d v(gauss(rng), gauss(rng), gauss(rng));
+            return Eigen::Vector3d(v.normalized());
+        };
+        double miss_mirror = 0, miss_shifted = 0;
+        int fans = 0;
+        for (int trial = 0; trial < 200; ++trial)
+        {
+            const bool flat = trial % 4 == 0;
+            const Eigen::Vector3d c = unit();
+            const Eigen::Vector3d t1 = c.cross(unit()).normalized(), t2 = c.cross(t1);
+            // The point at angle a from c towards direction (cos φ, sin φ); on the
+            // tangent plane instead of the sphere for a flat fan.
+            auto at = [&](double a, double phi) -> Eigen::Vector3d {
+                const Eigen::Vector3d dir = std::cos(phi) * t1 + std::sin(phi) * t2;
+                return flat ? Eigen::Vector3d(c + a * dir) : Eigen::Vector3d(std::cos(a) * c + std::sin(a) * dir);
+            };
+            IndexedMesh fan;
+            fan.positions.push_back(c.cast<float>());
+            for (int i = 0; i < 6; ++i)
+                fan.positions.push_back(at(0.3, -i * M_PI / 3).cast<float>()); // clockwise about c's normal
+            for (std::uint32_t i = 0; i < 6; ++i)
+                fan.triangles.push_back({0, 1 + (i + 1) % 6, 1 + i});
+            const double phi = std::uniform_real_distribution<double>(0, 2 * M_PI)(rng);
+            const Eigen::Vector3f new_p = at(0.12, phi).cast<float>(), kept_p = at(0.12, phi + M_PI).cast<float>();
+            auto [lo, hi] = position_bounds(fan.positions);
+            lo = lo.cwiseMin(new_p).cwiseMin(kept_p);
+            hi = hi.cwiseMax(new_p).cwiseMax(kept_p);
+            const Quantization q = Quantization::over_box(14, lo, hi);
+            std::vector<GridPoint> grid;
+            for (Eigen::Vector3f& p : fan.positions)
+            {
+                grid.push_back(q.to_grid(p));
+                p = q.snap(p);
+            }
+            ReplayMesh m;
+            m.reset(fan, grid, q, SplitPrediction::mirror);
+            m.ring(Vertex(0));
+            const FanPlane plane = m.fan_plane();
+            REQUIRE(plane.axis >= 0);
+            const VertexPos pn = m.storable(new_p), pk = m.storable(kept_p), pc = m.position(Vertex(0));
+            const GridPoint mirror = 2 * pc.q - pn.q;
+            const GridPoint shifted = m.predict_kept(Vertex(0), pn, KeptVertex::mirrored, plane, true).q;
+            // The plane's axis coordinate is coded against the plane, not the prediction.
+            double miss[2] = {0, 0};
+            for (int k = 0; k < 3; ++k)
+                if (k != plane.axis)
+                {
+                    miss[0] += double((pk.q[k] - mirror[k]) * (pk.q[k] - mirror[k]));
+                    miss[1] += double((pk.q[k] - shifted[k]) * (pk.q[k] - shifted[k]));
+                }
+            if (flat)
+            {
+                CHECK(std::sqrt(miss[1]) <= std::sqrt(miss[0]) + 2.0); // grid rounding only
+                continue;
+            }
+            miss_mirror += std::sqrt(miss[0]);
+            miss_shifted += std::sqrt(miss[1]);
+            ++fans;
+            // Without both wings (a boundary edge) the prediction stays the mirror image.
+            CHECK(m.predict_kept(Vertex(0), pn, KeptVertex::mirrored, plane, false).q == mirror);
+        }
+        MESSAGE("in-plane miss of the kept vertex, mean over " << fans << " curved fans, grid steps: mirror "
+                                                                << miss_mirror / fans << ", shifted " << miss_shifted / fans);
+        // The shift takes 3/4 of the sagitta's in-plane part away: expect about a quarter left.
+        CHECK(miss_shifted < 0.4 * miss_mirror);
+        CHECK(miss_mirror / fans > 50.0); // the fans are curved enough to tell
+    }
+
+    TEST_CASE("without mode bytes, a split of an interior edge at a boundary vertex keeps that vertex in place")
+    {
+        // The normalizer collapses an interior edge with a boundary endpoint
+        // into that endpoint, where it stays: the split that undoes it codes
+        // the kept vertex against where it is (shifted), every other split
+        // mirrors it.
+        gen::TerrainOptions terrain;
+        terrain.size = 33;
+        const ReplayMesh m = quantized_replay_mesh(gen::make_terrain(terrain), 14);
+        std::size_t boundary = 0, interior = 0;
+        for (std::uint32_t v = 0; v < m.mesh().vertices_size(); ++v)
+        {
+            const bool b = m.mesh().is_boundary(Vertex(v));
+            (b ? boundary : interior) += 1;
+            CHECK(m.implied_mode(Vertex(v), true) == (b ? KeptVertex::shifted : KeptVertex::mirrored));
+            CHECK(m.implied_mode(Vertex(v), false) == KeptVertex::mirrored);
+        }
+        CHECK(boundary > 0);
+        CHECK(interior > 0);
     }
 
     TEST_CASE("a ring walked for connectivity only cannot feed the fan plane or a prediction")
