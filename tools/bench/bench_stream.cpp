@@ -4,8 +4,11 @@
 // to draco_encoder -qp 14 -cl 7 on the input; the 14-bit stream of the
 // levels alone (build --stop-at-level-0) next to Draco on the finest level,
 // level 0; replay records per second (median of 9), also of the 14-bit
-// stream ordered tile by tile; and extract-to-level-0
-// from the .mrs file next to reading the same level from binary PLY.
+// stream ordered tile by tile; extract-to-level-0
+// from the .mrs file next to reading the same level from binary PLY; and one
+// normalize pass with level 0's options next to the full build of a 14-bit
+// stream (hierarchy and encoding: the issue asks for at most 5× on 1M
+// triangles).
 //
 // Each mesh gets a row per collapse placement (equation 4, "plane", and
 // half-edge collapses, "endpoint"), measured one after the other.
@@ -14,10 +17,12 @@
 //                [--triangles N] [--repeat N] [--only NAME]
 
 #include "core/hierarchy/hierarchy.h"
-#include "tools/bench/bench_util.h"
 #include "core/io/mesh_io.h"
 #include "core/metrics/hausdorff.h"
+#include "core/normalize/normalizer.h"
 #include "core/repair.h"
+#include "core/surface_mesh.h"
+#include "tools/bench/bench_util.h"
 #include "stream/replayer.h"
 #include "stream/stream.h"
 #include "tools/generators/generators.h"
@@ -127,6 +132,16 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
     HierarchyOptions o = bench_util::relative_hierarchy_options(in, 0.001, opt.levels);
     o.normalize.rounds = opt.rounds;
     o.normalize.collapse.placement = placement;
+    // One pass of the normalizer with level 0's options, as `meshres
+    // normalize` runs it (the halfedge mesh built from the input included).
+    NormalizeOptions pass = o.normalize;
+    pass.resolution = o.resolution;
+    pass.spread = o.spread;
+    pass.max_shape_change = o.max_shape_change;
+    const double t_pass = median_seconds(1, [&] {
+        SurfaceMesh m = build_surface_mesh(in);
+        normalize(m, pass);
+    });
     Hierarchy h;
     const double t_build = median_seconds(1, [&] { h = build_hierarchy(in, o); });
     std::string lossless, q14;
@@ -174,12 +189,12 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
     auto bits = [&](double bytes) { return 8.0 * bytes / v; };
     auto ratio = [](std::size_t a, long b) { return b > 0 ? double(a) / double(b) : -1.0; };
     std::printf("%-37s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8zu %8ld %5.2f %8llu %9.2e "
-                "%9.2e %8zu %9.2e %8.4f %8.4f\n",
+                "%9.2e %8zu %9.2e %8.4f %8.4f %7.3f %6.2f\n",
                 name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
                 bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
                 drc > 0 ? bits(double(drc)) : -1.0, ratio(q14.size(), drc), levels_q14.size(), drc_level0,
                 ratio(levels_q14.size(), drc_level0), (unsigned long long)records_q14, rate_lossless, rate_q14,
-                tiled_q14.size(), rate_tiled, t_level0, t_ply);
+                tiled_q14.size(), rate_tiled, t_level0, t_ply, t_pass, (t_build + t_encode_q) / t_pass);
     std::fflush(stdout);
 }
 
@@ -236,12 +251,13 @@ int main(int argc, char** argv)
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
                 "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; level0_s = open .mrs + replay to "
-                "level 0; ply_s = read level 0 from binary PLY\n",
+                "level 0; ply_s = read level 0 from binary PLY; pass_s = one normalize pass with level 0's options; "
+                "build/pass = (build_s + the 14-bit encode) / pass_s\n",
                 opt.levels, opt.rounds);
-    std::printf("%-37s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s\n", "mesh",
+    std::printf("%-37s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s %7s %6s\n", "mesh",
                 "tris", "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v",
                 "ratio", "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "q14t_B", "rec/s q14t",
-                "level0_s", "ply_s");
+                "level0_s", "ply_s", "pass_s", "b/pass");
     std::vector<std::pair<std::string, fs::path>> meshes;
     std::set<std::string> seen;
     for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",
