@@ -222,13 +222,7 @@ bool Replayer::step_to(std::uint64_t record)
 
 double Replayer::resolution() const
 {
-    const SurfaceMesh& m = mesh_.mesh();
-    std::vector<double> lengths;
-    lengths.reserve(m.n_edges());
-    for (std::uint32_t e = 0; e < m.edges_size(); ++e)
-        if (!m.is_deleted(Edge(e)))
-            lengths.push_back(m.edge_length(Edge(e)));
-    return edge_length_stats(lengths).median;
+    return edge_length_stats(mesh_.mesh()).median;
 }
 
 std::uint64_t Replayer::seek_level(std::uint16_t level)

@@ -47,8 +47,7 @@ BlockState sampled_state(const SurfaceMesh& m, float error)
 // quantized stream its positions are on the grid).
 BlockState exact_state(const SurfaceMesh& m, float error)
 {
-    return {std::uint32_t(m.n_vertices()), std::uint32_t(m.n_faces()), float(edge_length_stats(m.to_indexed()).median),
-            error};
+    return {std::uint32_t(m.n_vertices()), std::uint32_t(m.n_faces()), float(edge_length_stats(m).median), error};
 }
 
 void bounding_box(const Hierarchy& h, Eigen::Vector3f& lo, Eigen::Vector3f& hi)

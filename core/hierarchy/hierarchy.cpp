@@ -51,7 +51,7 @@ Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& opti
         const IndexedMesh m = mesh.to_indexed();
         level.vertices = m.n_vertices();
         level.faces = m.n_faces();
-        level.edges = edge_length_stats(m);
+        level.edges = edge_length_stats(mesh);
         if (options.measure_hausdorff)
             level.hausdorff = hausdorff(m, input).distance;
         h.levels.push_back(level);

@@ -96,4 +96,14 @@ EdgeLengthStats edge_length_stats(const IndexedMesh& mesh)
     return edge_length_stats(std::span<const double>(lengths));
 }
 
+EdgeLengthStats edge_length_stats(const SurfaceMesh& mesh)
+{
+    std::vector<double> lengths;
+    lengths.reserve(mesh.n_edges());
+    for (std::uint32_t e = 0; e < mesh.edges_size(); ++e)
+        if (!mesh.is_deleted(Edge(e)))
+            lengths.push_back(mesh.edge_length(Edge(e)));
+    return edge_length_stats(std::span<const double>(lengths));
+}
+
 } // namespace meshres

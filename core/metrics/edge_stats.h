@@ -6,6 +6,7 @@
 /// Hebert 1998, §2 and Figure 2.
 
 #include "core/indexed_mesh.h"
+#include "core/surface_mesh.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -54,6 +55,12 @@ EdgeLengthStats edge_length_stats(std::span<const double> lengths);
 /// Statistics of the unique undirected edges of `mesh`; `median` is its resolution.
 /// \throws InvalidArgument if a face refers to a vertex index >= n_vertices().
 EdgeLengthStats edge_length_stats(const IndexedMesh& mesh);
+
+/// Statistics of the live edges of `mesh`: the same as of its to_indexed()
+/// (every live edge bounds a live face), without building it or sorting
+/// edges, in O(edges) expected time. Only `mean` may differ, in its last
+/// bits (another summation order).
+EdgeLengthStats edge_length_stats(const SurfaceMesh& mesh);
 
 /// Type-7 quantile (see EdgeLengthStats) of `values` for p in [0, 1].
 /// Reorders `values` (partial selection). Returns 0 for an empty vector.
