@@ -8,6 +8,7 @@
 #include "core/metrics/histogram_svg.h"
 #include "core/metrics/quality.h"
 #include "core/metrics/topology.h"
+#include "core/surface_mesh.h"
 #include "test_data.h"
 
 #include <doctest/doctest.h>
@@ -237,6 +238,34 @@ TEST_SUITE("metrics")
         CHECK(edge_length_stats(std::span<const double>()).count == 0);
         std::vector<double> one = {1.0};
         CHECK_THROWS_AS(quantile_type7(one, 1.5), InvalidArgument);
+    }
+
+    TEST_CASE("edge_length_stats of a halfedge mesh with removed elements equals that of its indexed mesh")
+    {
+        // Collapses leave deleted edges in the arrays; the SurfaceMesh
+        // overload must skip them and count each live edge once.
+        SurfaceMesh m = build_surface_mesh(test::uv_sphere(12, 24));
+        std::mt19937 rng(5);
+        int collapsed = 0;
+        for (int tries = 0; tries < 400 && collapsed < 60; ++tries)
+        {
+            const Halfedge h(std::uint32_t(rng() % m.halfedges_size()));
+            if (m.is_deleted(SurfaceMesh::edge(h)) || !m.is_collapse_ok(h))
+                continue;
+            m.collapse(h);
+            ++collapsed;
+        }
+        REQUIRE(collapsed == 60);
+        REQUIRE(m.edges_size() > m.n_edges());
+        const EdgeLengthStats a = edge_length_stats(m), b = edge_length_stats(m.to_indexed());
+        CHECK(a.count == m.n_edges());
+        CHECK(a.count == b.count);
+        CHECK(a.min == b.min);
+        CHECK(a.q1 == b.q1);
+        CHECK(a.median == b.median);
+        CHECK(a.q3 == b.q3);
+        CHECK(a.max == b.max);
+        CHECK(a.mean == doctest::Approx(b.mean).epsilon(1e-12));
     }
 
     TEST_CASE("edge_lengths: repeated-index faces add no zero-length edge; bad indices throw")
