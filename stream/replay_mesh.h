@@ -148,7 +148,6 @@ public:
     /// interior edge (equation 4 applies between interior vertices and along
     /// boundary edges), so such a split is KeptVertex::shifted: kept coded
     /// against where it is. Otherwise mirrored.
-    /// \pre ring(kept) was the last ring computed.
     KeptVertex implied_mode(Vertex kept, bool interior_edge) const
     {
         return interior_edge && mesh_.is_boundary(kept) ? KeptVertex::shifted : KeptVertex::mirrored;

@@ -22,12 +22,10 @@ using namespace meshres::stream::detail;
 
 namespace {
 
-// The base mesh snapped to a 14-bit grid over its bounding box, as a reader
+// The base mesh snapped to the grid of `q` (none when disabled), as a reader
 // starts from it.
-ReplayMesh quantized_replay_mesh(const IndexedMesh& in, int bits)
+ReplayMesh replay_mesh_on_grid(const IndexedMesh& in, const Quantization& q, SplitPrediction prediction)
 {
-    const auto [lo, hi] = position_bounds(in.positions);
-    const Quantization q = bits > 0 ? Quantization::over_box(bits, lo, hi) : Quantization{};
     IndexedMesh base = in;
     std::vector<GridPoint> grid;
     for (Eigen::Vector3f& p : base.positions)
@@ -37,8 +35,16 @@ ReplayMesh quantized_replay_mesh(const IndexedMesh& in, int bits)
         p = q.snap(p);
     }
     ReplayMesh m;
-    m.reset(base, grid, q, SplitPrediction::per_split);
+    m.reset(base, grid, q, prediction);
     return m;
+}
+
+// The same on a `bits`-bit grid over the mesh's bounding box (lossless for 0).
+ReplayMesh quantized_replay_mesh(const IndexedMesh& in, int bits)
+{
+    const auto [lo, hi] = position_bounds(in.positions);
+    const Quantization q = bits > 0 ? Quantization::over_box(bits, lo, hi) : Quantization{};
+    return replay_mesh_on_grid(in, q, SplitPrediction::per_split);
 }
 
 // Newell's area vector of the polygon through `points`, closed.
@@ -150,15 +156,7 @@ TEST_SUITE("replay mesh")
             auto [lo, hi] = position_bounds(fan.positions);
             lo = lo.cwiseMin(new_p).cwiseMin(kept_p);
             hi = hi.cwiseMax(new_p).cwiseMax(kept_p);
-            const Quantization q = Quantization::over_box(14, lo, hi);
-            std::vector<GridPoint> grid;
-            for (Eigen::Vector3f& p : fan.positions)
-            {
-                grid.push_back(q.to_grid(p));
-                p = q.snap(p);
-            }
-            ReplayMesh m;
-            m.reset(fan, grid, q, SplitPrediction::mirror);
+            ReplayMesh m = replay_mesh_on_grid(fan, Quantization::over_box(14, lo, hi), SplitPrediction::mirror);
             m.ring(Vertex(0));
             const FanPlane plane = m.fan_plane();
             REQUIRE(plane.axis >= 0);
