@@ -168,6 +168,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_hierarchy.cpp
     tests/test_stream.cpp
     tests/test_replay_mesh.cpp
+    tests/test_schedule.cpp
     tests/test_export.cpp
   )
   target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest

@@ -164,20 +164,38 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         return s;
     };
     std::vector<std::uint32_t> tile_of = spatial_tiles(run, tile_vertices);
-    // Per vertex, in stream order: the last record that changed the
-    // connectivity around it (last_write), the records that read it since
-    // (readers), and the last that wrote its position, created or removed it
-    // (last_place). A record follows every record it conflicts with; its wave
-    // is one more than the latest of them. Connectivity does not depend on
-    // positions, so a move conflicts only through last_place.
-    // Waves need only the latest wave among the readers (read_wave); the
-    // explicit conflict graph (readers, preds) only ordering by tiles.
+    // A record follows every record it conflicts with; its wave is one more
+    // than the latest of them. Per vertex, in stream order:
+    //  - the last record that rewired its neighbourhood (last_write), and
+    //    the last such record that is not a vertex split (last_other_write);
+    //  - since then, the latest waves of the vertex splits that read it (as
+    //    centre or wing), of the other records that read it, and of the
+    //    vertex splits that only changed its ring (a neighbour of their new
+    //    vertex);
+    //  - the last record that wrote its position, created or removed it
+    //    (last_place). Connectivity does not depend on positions, so a move
+    //    conflicts only through last_place.
+    // A vertex split only relabels the faces of one fan of its centre, those
+    // between its wings, and adds two faces at the wings, so two splits
+    // commute unless the centre or new vertex of one is the centre, new
+    // vertex or a wing of the other: the ring changes of a split never order
+    // it against another split. Other records keep the closed-ring rule.
+    // Waves need only the latest waves; the explicit conflict graph (lists,
+    // preds) only ordering by tiles.
     constexpr std::uint32_t none = std::uint32_t(-1);
     const bool tiled = tile_vertices > 0 && run.n_vertices() > tile_vertices;
-    std::vector<std::uint32_t> last_write(run.vertices_size(), none), last_place(run.vertices_size(), none);
-    std::vector<std::uint32_t> read_wave(run.vertices_size(), 0);
-    std::vector<std::vector<std::uint32_t>> readers(tiled ? run.vertices_size() : 0);
-    std::vector<std::uint32_t> reads, writes;
+    struct VertexState
+    {
+        std::uint32_t last_write = none, last_other_write = none, last_place = none;
+        std::uint32_t split_read_wave = 0, other_read_wave = 0, ring_wave = 0;
+    };
+    struct VertexLists // since last_write, for tiles
+    {
+        std::vector<std::uint32_t> split_readers, other_readers, ring_writers;
+    };
+    std::vector<VertexState> state(run.vertices_size());
+    std::vector<VertexLists> lists(tiled ? run.vertices_size() : 0);
+    std::vector<std::uint32_t> reads, writes, ring;
     auto closed_ring = [&](Vertex c, std::vector<std::uint32_t>& out) {
         out.push_back(c.idx);
         run.for_each_outgoing(c, [&](Halfedge h) { out.push_back(run.to_vertex(h).idx); });
@@ -195,14 +213,19 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         const OpRecord& r = recs[i];
         reads.clear();
         writes.clear();
+        ring.clear();
         // Vertices whose position the record writes, or that it creates or removes.
         Vertex place[2];
         Vertex center;
+        const bool split = r.kind == OpKind::collapse; // stream: split r.a, new vertex r.v
         switch (r.kind)
         {
-        case OpKind::collapse: // stream: split r.a, new vertex r.v
-            reads.push_back(r.a.idx);
-            reads.push_back(r.v.idx);
+        case OpKind::collapse:
+            writes = {r.a.idx, r.v.idx};
+            reads = writes;
+            for (const Vertex w : {r.c, r.d})
+                if (w.is_valid())
+                    reads.push_back(w.idx);
             place[0] = r.a;
             place[1] = r.v;
             center = r.a;
@@ -224,76 +247,112 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             break;
         }
         log.revert(run, i, i + 1);
-        if (r.kind == OpKind::collapse)
-        {
-            writes.push_back(r.a.idx);
-            closed_ring(r.v, writes); // the new vertex and its ring
-        }
+        if (split) // the new vertex's other neighbours
+            run.for_each_outgoing(r.v, [&](Halfedge h) {
+                const std::uint32_t w = run.to_vertex(h).idx;
+                if (w != r.a.idx)
+                    ring.push_back(w);
+            });
         if (r.kind == OpKind::move && !keep[i - stop])
             continue;
         std::size_t need = std::max(place[0].is_valid() ? place[0].idx : 0u, place[1].is_valid() ? place[1].idx : 0u);
-        for (const std::uint32_t v : reads)
-            need = std::max<std::size_t>(need, v);
-        for (const std::uint32_t v : writes)
-            need = std::max<std::size_t>(need, v);
-        if (need >= last_write.size())
+        for (const auto* set : {&reads, &writes, &ring})
+            for (const std::uint32_t v : *set)
+                need = std::max<std::size_t>(need, v);
+        if (need >= state.size())
         {
-            last_write.resize(need + 1, none);
-            last_place.resize(need + 1, none);
-            read_wave.resize(need + 1, 0);
+            state.resize(need + 1);
             if (tiled)
-                readers.resize(need + 1);
+                lists.resize(need + 1);
             tile_of.resize(need + 1, 0);
         }
-        if (r.kind == OpKind::collapse)
+        if (split)
             tile_of[r.v.idx] = tile_of[r.a.idx]; // a new vertex lives where it splits off
         const std::uint32_t j = std::uint32_t(nodes.size());
         auto wave_of = [&](std::uint32_t node) { return node == none ? 0u : nodes[node].wave; };
         std::uint32_t wave = 0;
         for (const std::uint32_t v : reads)
-            wave = std::max(wave, wave_of(last_write[v]));
+            wave = std::max({wave, wave_of(state[v].last_write), split ? 0u : state[v].ring_wave});
         for (const std::uint32_t v : writes)
-            wave = std::max({wave, wave_of(last_write[v]), read_wave[v]});
+            wave = std::max({wave, wave_of(state[v].last_write), state[v].split_read_wave, state[v].other_read_wave,
+                             split ? 0u : state[v].ring_wave});
+        for (const std::uint32_t v : ring)
+            wave = std::max({wave, wave_of(state[v].last_other_write), state[v].other_read_wave});
         for (const Vertex v : place)
             if (v.is_valid())
-                wave = std::max(wave, wave_of(last_place[v.idx]));
+                wave = std::max(wave, wave_of(state[v.idx].last_place));
         if (tiled)
         {
             mine.clear();
+            auto add = [&](const std::vector<std::uint32_t>& l) { mine.insert(mine.end(), l.begin(), l.end()); };
+            auto add_node = [&](std::uint32_t node) {
+                if (node != none)
+                    mine.push_back(node);
+            };
             for (const std::uint32_t v : reads)
-                if (last_write[v] != none)
-                    mine.push_back(last_write[v]);
+            {
+                add_node(state[v].last_write);
+                if (!split)
+                    add(lists[v].ring_writers);
+            }
             for (const std::uint32_t v : writes)
             {
-                if (last_write[v] != none)
-                    mine.push_back(last_write[v]);
-                mine.insert(mine.end(), readers[v].begin(), readers[v].end());
+                add_node(state[v].last_write);
+                add(lists[v].split_readers);
+                add(lists[v].other_readers);
+                if (!split)
+                    add(lists[v].ring_writers);
+            }
+            for (const std::uint32_t v : ring)
+            {
+                add_node(state[v].last_other_write);
+                add(lists[v].other_readers);
             }
             for (const Vertex v : place)
-                if (v.is_valid() && last_place[v.idx] != none)
-                    mine.push_back(last_place[v.idx]);
+                if (v.is_valid())
+                    add_node(state[v.idx].last_place);
             std::sort(mine.begin(), mine.end());
             mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
             preds.insert(preds.end(), mine.begin(), mine.end());
             pred_start.push_back(std::uint32_t(preds.size()));
         }
+        // A write resets what later records must check through it: they all
+        // follow it. A split's ring writes and other readers stay, as later
+        // ring writes check only other records.
         for (const std::uint32_t v : writes)
         {
-            last_write[v] = j;
-            read_wave[v] = 0;
+            VertexState& st = state[v];
+            st.last_write = j;
+            st.split_read_wave = 0;
             if (tiled)
-                readers[v].clear();
+                lists[v].split_readers.clear();
+            if (split)
+                continue;
+            st.last_other_write = j;
+            st.other_read_wave = st.ring_wave = 0;
+            if (tiled)
+            {
+                lists[v].other_readers.clear();
+                lists[v].ring_writers.clear();
+            }
         }
         for (const std::uint32_t v : reads)
-            if (last_write[v] != j)
+            if (state[v].last_write != j)
             {
-                read_wave[v] = std::max(read_wave[v], wave + 1);
+                std::uint32_t& w = split ? state[v].split_read_wave : state[v].other_read_wave;
+                w = std::max(w, wave + 1);
                 if (tiled)
-                    readers[v].push_back(j);
+                    (split ? lists[v].split_readers : lists[v].other_readers).push_back(j);
             }
+        for (const std::uint32_t v : ring)
+        {
+            state[v].ring_wave = std::max(state[v].ring_wave, wave + 1);
+            if (tiled)
+                lists[v].ring_writers.push_back(j);
+        }
         for (const Vertex v : place)
             if (v.is_valid())
-                last_place[v.idx] = j;
+                state[v.idx].last_place = j;
         nodes.push_back({i, wave + 1, tile_of[center.idx]});
     }
 

@@ -19,14 +19,20 @@
 ///    writer sorts them by vertex number so that the numbers are small
 ///    deltas.
 /// Read and changed sets, in the builder's vertex handles: a vertex split of
-/// k reads k's ring (its neighbours' positions feed the prediction, but the
-/// writer codes against whatever they are when the split comes, so they
-/// are not a conflict) and changes k, the new vertex and its ring; a
-/// collapse of v reads and changes v's closed ring; a flip its four
-/// vertices. Positions are a separate resource: a split places k and the
-/// new vertex, a collapse removes v, a move places its vertex; two records
-/// that place the same vertex conflict. Connectivity never depends on
-/// positions, so a move conflicts with nothing else.
+/// k with wings l and r reads k, l and r (its neighbours' positions feed the
+/// prediction, but the writer codes against whatever they are when the split
+/// comes, so they are not a conflict), changes k and the new vertex, and
+/// changes the rings of the new vertex's neighbours; a collapse of v reads
+/// and changes v's closed ring; a flip its four vertices. A vertex split
+/// relabels the faces of one fan of k, those between its wings, and adds two
+/// faces at the wings, so its ring changes do not order it against another
+/// vertex split: two splits conflict only when the centre or new vertex of
+/// one is the centre, new vertex or a wing of the other (splits whose new
+/// vertices share a neighbour commute). Against other records the ring
+/// changes count as changes. Positions are a separate resource: a split
+/// places k and the new vertex, a collapse removes v, a move places its
+/// vertex; two records that place the same vertex conflict. Connectivity
+/// never depends on positions, so a move conflicts with nothing else.
 
 #include "core/oplog/op_log.h"
 #include "core/surface_mesh.h"
