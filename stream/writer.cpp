@@ -14,6 +14,10 @@
 #include "stream/stream.h"
 
 #include <algorithm>
+#include <tuple>
+#include <string>
+#include <stdexcept>
+#include <cstring>
 #include <cmath>
 
 namespace meshres::stream {
@@ -285,6 +289,72 @@ private:
             i = j;
         }
         flush(true);
+        check_level(level);
+    }
+
+    // The reader's state at the end of a span must be the builder's: the
+    // writer reorders records (schedule.h), which is only right if they
+    // commute. Linear in the mesh: vertex positions through the handle map,
+    // faces as an order-free hash of their reader numbers. A wrong order
+    // then fails the build instead of storing levels that are not the
+    // builder's.
+    void check_level(std::uint16_t level) const
+    {
+        const SurfaceMesh& got = reader_.mesh();
+        auto fail = [&](const char* what) {
+            throw std::logic_error(std::string("stream writer: ") + what + " at the end of " +
+                                   (level == kInputLevel ? std::string("the input") : "level " + std::to_string(level)) +
+                                   " differ from the hierarchy's (a bug in record scheduling)");
+        };
+        std::size_t vertices = 0;
+        for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
+        {
+            if (run_.is_deleted(Vertex(v)) || run_.is_isolated(Vertex(v)))
+                continue;
+            ++vertices;
+            const Vertex r = v < to_reader_.size() ? Vertex(to_reader_[v]) : Vertex();
+            if (!r.is_valid() || r.idx >= got.vertices_size() || got.is_deleted(r))
+                fail("the vertices");
+            const detail::VertexPos want = reader_.storable(run_.position(Vertex(v))), have = reader_.position(r);
+            if (reader_.quantized() ? want.q != have.q : std::memcmp(want.p.data(), have.p.data(), 12) != 0)
+                fail("the positions");
+        }
+        std::size_t reader_vertices = 0;
+        for (std::uint32_t v = 0; v < got.vertices_size(); ++v)
+            reader_vertices += !got.is_deleted(Vertex(v)) && !got.is_isolated(Vertex(v));
+        if (reader_vertices != vertices || got.n_faces() != run_.n_faces())
+            fail("the counts");
+        // Sum and xor of a 64-bit mix of each face's vertices, rotated to
+        // start at the smallest.
+        auto face_hash = [](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+            while (a > b || a > c)
+                std::tie(a, b, c) = std::make_tuple(b, c, a);
+            std::uint64_t x = (std::uint64_t(a) << 42) ^ (std::uint64_t(b) << 21) ^ c;
+            x ^= x >> 31;
+            x *= 0x7fb5d329728ea185ull;
+            x ^= x >> 27;
+            x *= 0x81dadef4bc2dd44dull;
+            return x ^ (x >> 33);
+        };
+        auto faces_of = [&](const SurfaceMesh& m, bool map) {
+            std::uint64_t sum = 0, xr = 0;
+            for (std::uint32_t f = 0; f < m.faces_size(); ++f)
+            {
+                if (m.is_deleted(Face(f)))
+                    continue;
+                Vertex t[3];
+                m.face_vertices(Face(f), t);
+                std::uint32_t id[3];
+                for (int k = 0; k < 3; ++k)
+                    id[k] = map ? to_reader_[t[k].idx] : t[k].idx;
+                const std::uint64_t hsh = face_hash(id[0], id[1], id[2]);
+                sum += hsh;
+                xr ^= hsh;
+            }
+            return std::make_pair(sum, xr);
+        };
+        if (faces_of(run_, true) != faces_of(got, false))
+            fail("the faces");
     }
 
     const Hierarchy& h_;
