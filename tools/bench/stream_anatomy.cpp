@@ -62,8 +62,10 @@ int main(int argc, char** argv)
         std::uint64_t records = 0, by_type[5] = {0, 0, 0, 0, 0}, stored[kRefinementSections] = {}, raw[kRefinementSections] = {};
         std::uint64_t headers = 0;
         double entropy_bits[kRefinementSections] = {}; // order-0 entropy of each section's bytes, per block
+        std::uint64_t low_bits[kRefinementSections] = {}; // raw bits that belong to each bucket section
     };
     std::map<int, Span> spans;
+    const bool split_modes = (fh.flags & kFlagSplitModes) != 0;
     std::uint64_t finest_vertices = 0, base_bytes[kBaseSections] = {};
     std::size_t off = kFileHeaderSize;
     std::vector<std::string> sec;
@@ -103,6 +105,14 @@ int main(int argc, char** argv)
                         ++sp.by_type[c & 0x7f];
                 for (unsigned s = 0; s < count; ++s)
                     sp.entropy_bits[s] += order0_bits(sec[s]);
+                // A bucket byte b stands for b - 1 raw bits (stream/FORMAT.md).
+                // The kept-vertex section also holds mode bytes when splits
+                // carry modes, so it is attributed only without them.
+                for (const unsigned s : {unsigned(kSecCenters), unsigned(kSecNewPos), unsigned(kSecKeptPos),
+                                         unsigned(kSecMovePos), unsigned(kSecAlongNormal)})
+                    if (s != kSecKeptPos || !split_modes)
+                        for (unsigned char c : sec[s])
+                            sp.low_bits[s] += c >= 2 ? c - 1u : 0u;
             }
         }
         off += kBlockHeaderSize + bh.stored_size;
@@ -136,6 +146,18 @@ int main(int argc, char** argv)
         std::printf("\n   order-0 bits/record:");
         for (unsigned s = 0; s < kRefinementSections; ++s)
             std::printf(" %s %.2f", names[s], sp.entropy_bits[s] / double(sp.records));
-        std::printf("\n");
+        // Each bucket field with its low bits, which the raw section stores.
+        std::printf("\n   with raw bits, per record:");
+        std::uint64_t attributed = 0;
+        for (const unsigned s : {unsigned(kSecCenters), unsigned(kSecNewPos), unsigned(kSecKeptPos),
+                                 unsigned(kSecMovePos), unsigned(kSecAlongNormal)})
+        {
+            if (s == kSecKeptPos && split_modes)
+                continue;
+            attributed += sp.low_bits[s];
+            std::printf(" %s %.2f", names[s], (8.0 * double(sp.stored[s]) + double(sp.low_bits[s])) / double(sp.records));
+        }
+        std::printf(" | raw left %.2f\n",
+                    (8.0 * double(sp.stored[kSecRawBits]) - double(attributed)) / double(sp.records));
     }
 }
