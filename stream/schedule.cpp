@@ -169,9 +169,10 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     //  - the last record that rewired its neighbourhood (last_write), and
     //    the last such record that is not a vertex split (last_other_write);
     //  - since then, the latest waves of the vertex splits that read it (as
-    //    centre or wing), of the other records that read it, and of the
-    //    vertex splits that only changed its ring (a neighbour of their new
-    //    vertex);
+    //    centre or wing), of the other records that read it, of the vertex
+    //    splits that only changed its ring (a neighbour of their new
+    //    vertex), and of the collapses that did (a neighbour of the vertex
+    //    they remove: cring);
     //  - the last record that wrote its position, created or removed it
     //    (last_place). Connectivity does not depend on positions, so a move
     //    conflicts only through last_place.
@@ -179,27 +180,27 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     // between its wings, and adds two faces at the wings, so two splits
     // commute unless the centre or new vertex of one is the centre, new
     // vertex or a wing of the other: the ring changes of a split never order
-    // it against another split. Other records keep the closed-ring rule.
-    // Waves need only the latest waves; the explicit conflict graph (lists,
-    // preds) only ordering by tiles.
+    // it against another split. A collapse only merges the faces around the
+    // vertex it removes, so two collapses commute unless one removes a
+    // neighbour of the other's vertex (they share faces); what each checks
+    // (link condition, wing valences) stays as it was in either order. Any
+    // other pair keeps the closed-ring rule. Waves need only the latest
+    // waves; the explicit conflict graph (lists, preds) only ordering by
+    // tiles.
     constexpr std::uint32_t none = std::uint32_t(-1);
     const bool tiled = tile_vertices > 0 && run.n_vertices() > tile_vertices;
     struct VertexState
     {
         std::uint32_t last_write = none, last_other_write = none, last_place = none;
-        std::uint32_t split_read_wave = 0, other_read_wave = 0, ring_wave = 0;
+        std::uint32_t split_read_wave = 0, other_read_wave = 0, ring_wave = 0, cring_wave = 0;
     };
     struct VertexLists // since last_write, for tiles
     {
-        std::vector<std::uint32_t> split_readers, other_readers, ring_writers;
+        std::vector<std::uint32_t> split_readers, other_readers, ring_writers, cring_writers;
     };
     std::vector<VertexState> state(run.vertices_size());
     std::vector<VertexLists> lists(tiled ? run.vertices_size() : 0);
-    std::vector<std::uint32_t> reads, writes, ring;
-    auto closed_ring = [&](Vertex c, std::vector<std::uint32_t>& out) {
-        out.push_back(c.idx);
-        run.for_each_outgoing(c, [&](Halfedge h) { out.push_back(run.to_vertex(h).idx); });
-    };
+    std::vector<std::uint32_t> reads, writes, ring, cring;
     struct Node
     {
         std::size_t log_index;
@@ -214,6 +215,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         reads.clear();
         writes.clear();
         ring.clear();
+        cring.clear();
         // Vertices whose position the record writes, or that it creates or removes.
         Vertex place[2];
         Vertex center;
@@ -231,8 +233,8 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             center = r.a;
             break;
         case OpKind::split: // stream: collapse r.v into r.b
-            closed_ring(r.v, reads);
-            writes = reads;
+            writes = {r.v.idx};
+            run.for_each_outgoing(r.v, [&](Halfedge h) { cring.push_back(run.to_vertex(h).idx); });
             place[0] = r.v;
             center = r.v;
             break;
@@ -256,7 +258,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         if (r.kind == OpKind::move && !keep[i - stop])
             continue;
         std::size_t need = std::max(place[0].is_valid() ? place[0].idx : 0u, place[1].is_valid() ? place[1].idx : 0u);
-        for (const auto* set : {&reads, &writes, &ring})
+        for (const auto* set : {&reads, &writes, &ring, &cring})
             for (const std::uint32_t v : *set)
                 need = std::max<std::size_t>(need, v);
         if (need >= state.size())
@@ -272,12 +274,15 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         auto wave_of = [&](std::uint32_t node) { return node == none ? 0u : nodes[node].wave; };
         std::uint32_t wave = 0;
         for (const std::uint32_t v : reads)
-            wave = std::max({wave, wave_of(state[v].last_write), split ? 0u : state[v].ring_wave});
+            wave = std::max({wave, wave_of(state[v].last_write), split ? 0u : state[v].ring_wave, state[v].cring_wave});
         for (const std::uint32_t v : writes)
             wave = std::max({wave, wave_of(state[v].last_write), state[v].split_read_wave, state[v].other_read_wave,
-                             split ? 0u : state[v].ring_wave});
+                             split ? 0u : state[v].ring_wave, state[v].cring_wave});
         for (const std::uint32_t v : ring)
-            wave = std::max({wave, wave_of(state[v].last_other_write), state[v].other_read_wave});
+            wave = std::max({wave, wave_of(state[v].last_other_write), state[v].other_read_wave, state[v].cring_wave});
+        for (const std::uint32_t v : cring)
+            wave = std::max({wave, wave_of(state[v].last_write), state[v].split_read_wave, state[v].other_read_wave,
+                             state[v].ring_wave});
         for (const Vertex v : place)
             if (v.is_valid())
                 wave = std::max(wave, wave_of(state[v.idx].last_place));
@@ -294,6 +299,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
                 add_node(state[v].last_write);
                 if (!split)
                     add(lists[v].ring_writers);
+                add(lists[v].cring_writers);
             }
             for (const std::uint32_t v : writes)
             {
@@ -302,11 +308,20 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
                 add(lists[v].other_readers);
                 if (!split)
                     add(lists[v].ring_writers);
+                add(lists[v].cring_writers);
             }
             for (const std::uint32_t v : ring)
             {
                 add_node(state[v].last_other_write);
                 add(lists[v].other_readers);
+                add(lists[v].cring_writers);
+            }
+            for (const std::uint32_t v : cring)
+            {
+                add_node(state[v].last_write);
+                add(lists[v].split_readers);
+                add(lists[v].other_readers);
+                add(lists[v].ring_writers);
             }
             for (const Vertex v : place)
                 if (v.is_valid())
@@ -329,11 +344,12 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             if (split)
                 continue;
             st.last_other_write = j;
-            st.other_read_wave = st.ring_wave = 0;
+            st.other_read_wave = st.ring_wave = st.cring_wave = 0;
             if (tiled)
             {
                 lists[v].other_readers.clear();
                 lists[v].ring_writers.clear();
+                lists[v].cring_writers.clear();
             }
         }
         for (const std::uint32_t v : reads)
@@ -349,6 +365,12 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             state[v].ring_wave = std::max(state[v].ring_wave, wave + 1);
             if (tiled)
                 lists[v].ring_writers.push_back(j);
+        }
+        for (const std::uint32_t v : cring)
+        {
+            state[v].cring_wave = std::max(state[v].cring_wave, wave + 1);
+            if (tiled)
+                lists[v].cring_writers.push_back(j);
         }
         for (const Vertex v : place)
             if (v.is_valid())

@@ -28,8 +28,10 @@
 /// faces at the wings, so its ring changes do not order it against another
 /// vertex split: two splits conflict only when the centre or new vertex of
 /// one is the centre, new vertex or a wing of the other (splits whose new
-/// vertices share a neighbour commute). Against other records the ring
-/// changes count as changes. Positions are a separate resource: a split
+/// vertices share a neighbour commute). Likewise a collapse of v merges the
+/// faces around v only, so two collapses conflict only when one removes a
+/// neighbour of the other's vertex. Against other records the ring changes
+/// count as changes. Positions are a separate resource: a split
 /// places k and the new vertex, a collapse removes v, a move places its
 /// vertex; two records that place the same vertex conflict. Connectivity
 /// never depends on positions, so a move conflicts with nothing else.

@@ -39,10 +39,12 @@ void check_same_state(const SurfaceMesh& a, const SurfaceMesh& b)
 
 struct SpanCheck
 {
-    std::size_t records = 0, groups = 0, splits = 0;
-    /// Pairs of vertex splits of one group whose new vertices share a
-    /// neighbour: the pairs the ring-write rule lets commute.
-    std::size_t sharing_pairs = 0;
+    std::size_t records = 0, groups = 0, splits = 0, collapses = 0;
+    /// Vertex splits of one group whose new vertex shares a neighbour with
+    /// that of an earlier split of the group, and collapses whose removed
+    /// vertex shares one with an earlier collapse's: the pairs the ring
+    /// rules let commute.
+    std::size_t sharing_splits = 0, sharing_collapses = 0;
 };
 
 // Schedules the span [stop, from) on `run`, then replays its groups from
@@ -60,7 +62,8 @@ SpanCheck check_span(const Hierarchy& h, std::size_t stop, std::size_t from, Sur
     {
         SurfaceMesh m = before;
         std::vector<std::uint32_t> owner(m.vertices_size() + 2 * (from - stop), std::uint32_t(-1));
-        std::size_t sharing = 0, groups = 0, splits = 0;
+        std::vector<std::uint32_t> owner_c(owner.size(), std::uint32_t(-1));
+        std::size_t sharing = 0, sharing_c = 0, groups = 0, splits = 0, collapses = 0;
         for (std::size_t i = 0; i < order.size();)
         {
             std::size_t j = i;
@@ -73,11 +76,25 @@ SpanCheck check_span(const Hierarchy& h, std::size_t stop, std::size_t from, Sur
                 std::reverse(group.begin(), group.end());
             else if (trial == 2)
                 std::shuffle(group.begin(), group.end(), rng);
-            std::vector<std::uint32_t> marked;
+            std::vector<std::uint32_t> marked, marked_c;
             for (const std::size_t li : group)
             {
-                REQUIRE_NOTHROW(h.log.revert(m, li, li + 1));
                 const OpRecord& r = h.log.records()[li];
+                if (r.kind == OpKind::split) // a stream collapse of r.v: its neighbours before
+                {
+                    ++collapses;
+                    bool shares = false;
+                    m.for_each_outgoing(r.v, [&](Halfedge he) {
+                        const std::uint32_t w = m.to_vertex(he).idx;
+                        if (w >= owner_c.size())
+                            return;
+                        shares |= owner_c[w] != std::uint32_t(-1) && owner_c[w] != r.v.idx;
+                        owner_c[w] = r.v.idx;
+                        marked_c.push_back(w);
+                    });
+                    sharing_c += shares;
+                }
+                REQUIRE_NOTHROW(h.log.revert(m, li, li + 1));
                 if (r.kind != OpKind::collapse) // a stream vertex split
                     continue;
                 ++splits;
@@ -95,13 +112,17 @@ SpanCheck check_span(const Hierarchy& h, std::size_t stop, std::size_t from, Sur
             }
             for (const std::uint32_t w : marked)
                 owner[w] = std::uint32_t(-1);
+            for (const std::uint32_t w : marked_c)
+                owner_c[w] = std::uint32_t(-1);
             ++groups;
             i = j;
         }
         check_same_state(m, run);
         out.groups = groups;
         out.splits = splits;
-        out.sharing_pairs = sharing;
+        out.collapses = collapses;
+        out.sharing_splits = sharing;
+        out.sharing_collapses = sharing_c;
     }
     return out;
 }
@@ -118,7 +139,14 @@ TEST_SUITE("stream")
         so.bump_amplitude = 0.1f;
         gen::TerrainOptions to;
         to.size = 48;
-        for (const IndexedMesh& input : {gen::make_sphere(so), gen::make_terrain(to)})
+        // Edges 30 times longer on one side than on the other: the coarse
+        // side is split towards L0, so the span back to the input is mostly
+        // collapses there.
+        gen::SphereOptions uo;
+        uo.frequency = 24;
+        uo.unevenness = 30.0f;
+        std::size_t sharing_collapses = 0;
+        for (const IndexedMesh& input : {gen::make_sphere(so), gen::make_terrain(to), gen::make_sphere(uo)})
         {
             HierarchyOptions o = relative_hierarchy_options(input, 0.002, 3);
             o.measure_hausdorff = false;
@@ -141,15 +169,19 @@ TEST_SUITE("stream")
                     CAPTURE(t);
                     const SpanCheck c = check_span(h, stop, from, run, tile, rng);
                     MESSAGE("span " << t << ", tiles of " << tile << ": " << c.records << " records in " << c.groups
-                                    << " groups, " << c.splits << " vertex splits, " << c.sharing_pairs
-                                    << " share a neighbour with an earlier split of their group");
+                                    << " groups, " << c.splits << " vertex splits (" << c.sharing_splits
+                                    << " share a neighbour with an earlier split of their group), " << c.collapses
+                                    << " collapses (" << c.sharing_collapses << ")");
                     CHECK(c.groups < c.records);
-                    sharing += c.sharing_pairs;
+                    sharing += c.sharing_splits;
+                    sharing_collapses += c.sharing_collapses;
                 }
                 // The ring-write rule is exercised: splits whose new vertices
                 // share a neighbour do land in one wave.
                 CHECK(sharing > 0);
             }
         }
+        // And so do collapses of vertices with a common neighbour.
+        CHECK(sharing_collapses > 0);
     }
 }
