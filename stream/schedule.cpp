@@ -271,61 +271,68 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         if (split)
             tile_of[r.v.idx] = tile_of[r.a.idx]; // a new vertex lives where it splits off
         const std::uint32_t j = std::uint32_t(nodes.size());
-        auto wave_of = [&](std::uint32_t node) { return node == none ? 0u : nodes[node].wave; };
+        // Every conflict raises the wave and, with tiles, is a predecessor:
+        // a record (after), or the accesses of some kinds to v since its
+        // last write (after_accesses: their latest wave, or their records).
         std::uint32_t wave = 0;
+        mine.clear();
+        auto after = [&](std::uint32_t node) {
+            if (node == none)
+                return;
+            wave = std::max(wave, nodes[node].wave);
+            if (tiled)
+                mine.push_back(node);
+        };
+        enum Access : unsigned
+        {
+            split_reads = 1,
+            other_reads = 2,
+            split_rings = 4,
+            collapse_rings = 8,
+        };
+        auto after_accesses = [&](std::uint32_t v, unsigned kinds) {
+            const VertexState& st = state[v];
+            const std::pair<std::uint32_t, const std::vector<std::uint32_t>*> of[] = {
+                {st.split_read_wave, tiled ? &lists[v].split_readers : nullptr},
+                {st.other_read_wave, tiled ? &lists[v].other_readers : nullptr},
+                {st.ring_wave, tiled ? &lists[v].ring_writers : nullptr},
+                {st.cring_wave, tiled ? &lists[v].cring_writers : nullptr},
+            };
+            for (unsigned k = 0; k < 4; ++k)
+                if (kinds & (1u << k))
+                {
+                    wave = std::max(wave, of[k].first);
+                    if (tiled)
+                        mine.insert(mine.end(), of[k].second->begin(), of[k].second->end());
+                }
+        };
+        // The rules of the comment above, by what the record does to v.
+        const unsigned others_rings = split ? collapse_rings : split_rings | collapse_rings;
         for (const std::uint32_t v : reads)
-            wave = std::max({wave, wave_of(state[v].last_write), split ? 0u : state[v].ring_wave, state[v].cring_wave});
+        {
+            after(state[v].last_write);
+            after_accesses(v, others_rings);
+        }
         for (const std::uint32_t v : writes)
-            wave = std::max({wave, wave_of(state[v].last_write), state[v].split_read_wave, state[v].other_read_wave,
-                             split ? 0u : state[v].ring_wave, state[v].cring_wave});
-        for (const std::uint32_t v : ring)
-            wave = std::max({wave, wave_of(state[v].last_other_write), state[v].other_read_wave, state[v].cring_wave});
-        for (const std::uint32_t v : cring)
-            wave = std::max({wave, wave_of(state[v].last_write), state[v].split_read_wave, state[v].other_read_wave,
-                             state[v].ring_wave});
+        {
+            after(state[v].last_write);
+            after_accesses(v, split_reads | other_reads | others_rings);
+        }
+        for (const std::uint32_t v : ring) // a split's ring changes
+        {
+            after(state[v].last_other_write);
+            after_accesses(v, other_reads | collapse_rings);
+        }
+        for (const std::uint32_t v : cring) // a collapse's ring changes
+        {
+            after(state[v].last_write);
+            after_accesses(v, split_reads | other_reads | split_rings);
+        }
         for (const Vertex v : place)
             if (v.is_valid())
-                wave = std::max(wave, wave_of(state[v.idx].last_place));
+                after(state[v.idx].last_place);
         if (tiled)
         {
-            mine.clear();
-            auto add = [&](const std::vector<std::uint32_t>& l) { mine.insert(mine.end(), l.begin(), l.end()); };
-            auto add_node = [&](std::uint32_t node) {
-                if (node != none)
-                    mine.push_back(node);
-            };
-            for (const std::uint32_t v : reads)
-            {
-                add_node(state[v].last_write);
-                if (!split)
-                    add(lists[v].ring_writers);
-                add(lists[v].cring_writers);
-            }
-            for (const std::uint32_t v : writes)
-            {
-                add_node(state[v].last_write);
-                add(lists[v].split_readers);
-                add(lists[v].other_readers);
-                if (!split)
-                    add(lists[v].ring_writers);
-                add(lists[v].cring_writers);
-            }
-            for (const std::uint32_t v : ring)
-            {
-                add_node(state[v].last_other_write);
-                add(lists[v].other_readers);
-                add(lists[v].cring_writers);
-            }
-            for (const std::uint32_t v : cring)
-            {
-                add_node(state[v].last_write);
-                add(lists[v].split_readers);
-                add(lists[v].other_readers);
-                add(lists[v].ring_writers);
-            }
-            for (const Vertex v : place)
-                if (v.is_valid())
-                    add_node(state[v.idx].last_place);
             std::sort(mine.begin(), mine.end());
             mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
             preds.insert(preds.end(), mine.begin(), mine.end());
