@@ -168,11 +168,12 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     // than the latest of them. Per vertex, in stream order:
     //  - the last record that rewired its neighbourhood (last_write), and
     //    the last such record that is not a vertex split (last_other_write);
-    //  - since then, the latest waves of the vertex splits that read it (as
-    //    centre or wing), of the other records that read it, of the vertex
-    //    splits that only changed its ring (a neighbour of their new
-    //    vertex), and of the collapses that did (a neighbour of the vertex
-    //    they remove: cring);
+    //  - since then, the latest waves of the vertex splits that read it as a
+    //    wing, of the vertex splits that only changed its ring (a neighbour
+    //    of their new vertex), and of the collapses that did (a neighbour of
+    //    the vertex they remove: cring). Every other vertex a record reads it
+    //    also changes (a split's centre and new vertex, a flip's four), so
+    //    wings are the only reads kept apart;
     //  - the last record that wrote its position, created or removed it
     //    (last_place). Connectivity does not depend on positions, so a move
     //    conflicts only through last_place.
@@ -192,15 +193,15 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     struct VertexState
     {
         std::uint32_t last_write = none, last_other_write = none, last_place = none;
-        std::uint32_t split_read_wave = 0, other_read_wave = 0, ring_wave = 0, cring_wave = 0;
+        std::uint32_t wing_read_wave = 0, ring_wave = 0, cring_wave = 0;
     };
     struct VertexLists // since last_write, for tiles
     {
-        std::vector<std::uint32_t> split_readers, other_readers, ring_writers, cring_writers;
+        std::vector<std::uint32_t> wing_readers, ring_writers, cring_writers;
     };
     std::vector<VertexState> state(run.vertices_size());
     std::vector<VertexLists> lists(tiled ? run.vertices_size() : 0);
-    std::vector<std::uint32_t> reads, writes, ring, cring;
+    std::vector<std::uint32_t> wings, writes, ring, cring;
     struct Node
     {
         std::size_t log_index;
@@ -212,7 +213,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     for (std::size_t i = from; i-- > stop;)
     {
         const OpRecord& r = recs[i];
-        reads.clear();
+        wings.clear();
         writes.clear();
         ring.clear();
         cring.clear();
@@ -224,10 +225,9 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         {
         case OpKind::collapse:
             writes = {r.a.idx, r.v.idx};
-            reads = writes;
             for (const Vertex w : {r.c, r.d})
                 if (w.is_valid())
-                    reads.push_back(w.idx);
+                    wings.push_back(w.idx);
             place[0] = r.a;
             place[1] = r.v;
             center = r.a;
@@ -239,8 +239,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             center = r.v;
             break;
         case OpKind::flip:
-            reads = {r.a.idx, r.b.idx, r.c.idx, r.d.idx};
-            writes = reads;
+            writes = {r.a.idx, r.b.idx, r.c.idx, r.d.idx};
             center = r.c;
             break;
         case OpKind::move:
@@ -258,7 +257,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         if (r.kind == OpKind::move && !keep[i - stop])
             continue;
         std::size_t need = std::max(place[0].is_valid() ? place[0].idx : 0u, place[1].is_valid() ? place[1].idx : 0u);
-        for (const auto* set : {&reads, &writes, &ring, &cring})
+        for (const auto* set : {&wings, &writes, &ring, &cring})
             for (const std::uint32_t v : *set)
                 need = std::max<std::size_t>(need, v);
         if (need >= state.size())
@@ -285,20 +284,18 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         };
         enum Access : unsigned
         {
-            split_reads = 1,
-            other_reads = 2,
-            split_rings = 4,
-            collapse_rings = 8,
+            wing_reads = 1,
+            split_rings = 2,
+            collapse_rings = 4,
         };
         auto after_accesses = [&](std::uint32_t v, unsigned kinds) {
             const VertexState& st = state[v];
             const std::pair<std::uint32_t, const std::vector<std::uint32_t>*> of[] = {
-                {st.split_read_wave, tiled ? &lists[v].split_readers : nullptr},
-                {st.other_read_wave, tiled ? &lists[v].other_readers : nullptr},
+                {st.wing_read_wave, tiled ? &lists[v].wing_readers : nullptr},
                 {st.ring_wave, tiled ? &lists[v].ring_writers : nullptr},
                 {st.cring_wave, tiled ? &lists[v].cring_writers : nullptr},
             };
-            for (unsigned k = 0; k < 4; ++k)
+            for (unsigned k = 0; k < 3; ++k)
                 if (kinds & (1u << k))
                 {
                     wave = std::max(wave, of[k].first);
@@ -308,7 +305,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         };
         // The rules of the comment above, by what the record does to v.
         const unsigned others_rings = split ? collapse_rings : split_rings | collapse_rings;
-        for (const std::uint32_t v : reads)
+        for (const std::uint32_t v : wings)
         {
             after(state[v].last_write);
             after_accesses(v, others_rings);
@@ -316,17 +313,17 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         for (const std::uint32_t v : writes)
         {
             after(state[v].last_write);
-            after_accesses(v, split_reads | other_reads | others_rings);
+            after_accesses(v, wing_reads | others_rings);
         }
         for (const std::uint32_t v : ring) // a split's ring changes
         {
             after(state[v].last_other_write);
-            after_accesses(v, other_reads | collapse_rings);
+            after_accesses(v, collapse_rings);
         }
         for (const std::uint32_t v : cring) // a collapse's ring changes
         {
             after(state[v].last_write);
-            after_accesses(v, split_reads | other_reads | split_rings);
+            after_accesses(v, wing_reads | split_rings);
         }
         for (const Vertex v : place)
             if (v.is_valid())
@@ -339,34 +336,31 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
             pred_start.push_back(std::uint32_t(preds.size()));
         }
         // A write resets what later records must check through it: they all
-        // follow it. A split's ring writes and other readers stay, as later
-        // ring writes check only other records.
+        // follow it. A split's write keeps the ring changes: later splits do
+        // not check them, so they need not follow it.
         for (const std::uint32_t v : writes)
         {
             VertexState& st = state[v];
             st.last_write = j;
-            st.split_read_wave = 0;
+            st.wing_read_wave = 0;
             if (tiled)
-                lists[v].split_readers.clear();
+                lists[v].wing_readers.clear();
             if (split)
                 continue;
             st.last_other_write = j;
-            st.other_read_wave = st.ring_wave = st.cring_wave = 0;
+            st.ring_wave = st.cring_wave = 0;
             if (tiled)
             {
-                lists[v].other_readers.clear();
                 lists[v].ring_writers.clear();
                 lists[v].cring_writers.clear();
             }
         }
-        for (const std::uint32_t v : reads)
-            if (state[v].last_write != j)
-            {
-                std::uint32_t& w = split ? state[v].split_read_wave : state[v].other_read_wave;
-                w = std::max(w, wave + 1);
-                if (tiled)
-                    (split ? lists[v].split_readers : lists[v].other_readers).push_back(j);
-            }
+        for (const std::uint32_t v : wings)
+        {
+            state[v].wing_read_wave = std::max(state[v].wing_read_wave, wave + 1);
+            if (tiled)
+                lists[v].wing_readers.push_back(j);
+        }
         for (const std::uint32_t v : ring)
         {
             state[v].ring_wave = std::max(state[v].ring_wave, wave + 1);
