@@ -78,6 +78,7 @@ add_library(meshres_stream
   stream/records.cpp
   stream/base_codec.cpp
   stream/schedule.cpp
+  stream/vertex_cells.cpp
   stream/writer.cpp
   stream/reader.cpp
   stream/replayer.cpp
@@ -169,6 +170,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_stream.cpp
     tests/test_replay_mesh.cpp
     tests/test_schedule.cpp
+    tests/test_vertex_cells.cpp
     tests/test_export.cpp
   )
   target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest

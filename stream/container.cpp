@@ -6,6 +6,7 @@
 #include "core/error.h"
 
 #include "stream/bits.h"
+#include "stream/vertex_cells.h"
 
 #include <xxhash.h>
 // ZSTD_c_format / ZSTD_d_format (magicless frames) are in the advanced API.
@@ -58,7 +59,8 @@ std::string serialize(const FileHeader& h)
     for (float v : h.bbox_max)
         put(s, v);
     put(s, h.quantization_bits);
-    s.append(7, '\0');
+    put(s, h.cell_bits);
+    s.append(6, '\0');
     put(s, std::uint64_t(XXH64(s.data(), s.size(), 0)));
     return s;
 }
@@ -88,6 +90,7 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
         h.bbox_max[i] = get<float>(b + 36 + 4 * i);
     }
     h.quantization_bits = b[48];
+    h.cell_bits = b[49];
     if ((h.flags & ~(kFlagQuantized | kFlagSplitModes)) != 0)
         return why = "unsupported stream flags " + std::to_string(h.flags), false;
     for (int i = 0; i < 3; ++i)
@@ -96,6 +99,9 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
     if (h.quantized() != (h.quantization_bits != 0) ||
         (h.quantized() && (h.quantization_bits < kMinQuantizationBits || h.quantization_bits > kMaxQuantizationBits)))
         return why = "bad quantization (" + std::to_string(int(h.quantization_bits)) + " bits)", false;
+    if (h.cell_bits > detail::VertexCells::kMaxBits || (h.cell_bits > 0 && !h.quantized()) ||
+        h.cell_bits > h.quantization_bits)
+        return why = "bad cell size (" + std::to_string(int(h.cell_bits)) + " bits)", false;
     if (h.blocks == 0 || h.levels == 0)
         return why = "the stream declares no blocks or no levels", false;
     return true;

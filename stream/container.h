@@ -22,6 +22,7 @@ struct FileHeader
     std::uint64_t records = 0;
     float bbox_min[3] = {0, 0, 0}, bbox_max[3] = {0, 0, 0};
     std::uint8_t quantization_bits = 0; ///< 0 = lossless float32
+    std::uint8_t cell_bits = 0;         ///< StreamInfo::cell_bits; 0 in a lossless stream
 
     bool quantized() const { return (flags & kFlagQuantized) != 0; }
     bool split_modes() const { return (flags & kFlagSplitModes) != 0; }

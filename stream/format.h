@@ -11,7 +11,7 @@ namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
 inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
-inline constexpr std::uint16_t kVersion = 5;
+inline constexpr std::uint16_t kVersion = 6;
 inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
 inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
 /// A reader refuses blocks that claim more than this once decompressed.
@@ -62,7 +62,7 @@ inline constexpr std::uint8_t kRunStart = 0x80;
 enum RefinementSection : unsigned
 {
     kSecTypes,      ///< u8 per record
-    kSecCenters,    ///< bucket per record: the record's first vertex, or its gap from the previous one
+    kSecCenters,    ///< bucket per record: the rank of the record's first vertex, or its gap from the previous one
     kSecWingLeft,   ///< varint per vertex split
     kSecWingRight,  ///< varint per vertex split
     kSecRingOther,  ///< varint per collapse and flip

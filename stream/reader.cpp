@@ -27,6 +27,7 @@ StreamInfo stream_info(const FileHeader& h)
     s.bbox_max = Eigen::Vector3f(h.bbox_max[0], h.bbox_max[1], h.bbox_max[2]);
     s.quantization = h.quantization();
     s.split_modes = h.split_modes();
+    s.cell_bits = h.cell_bits;
     return s;
 }
 
@@ -58,7 +59,7 @@ bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const 
     try
     {
         mesh.reset(base.mesh, base.grid, info.quantization,
-                   info.split_modes ? SplitPrediction::per_split : SplitPrediction::mirror);
+                   info.split_modes ? SplitPrediction::per_split : SplitPrediction::mirror, info.cell_bits);
     }
     catch (const InvalidArgument& e)
     {

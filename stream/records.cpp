@@ -29,15 +29,16 @@ std::uint64_t wing_right_code(int il, int ir, int n)
 
 RecordEncoder::RecordEncoder() : sec_(kRefinementSections) {}
 
-void RecordEncoder::put_head(RecordType type, Vertex v)
+void RecordEncoder::put_head(const ReplayMesh& m, RecordType type, Vertex v)
 {
-    // Inside a wave the writer sorts records by type and first vertex: a
-    // run of one type has increasing first vertices, coded as gaps. The
-    // type byte's top bit starts a new run, whose first vertex is absolute.
-    const bool run = count_ > 0 && type == prev_type_ && v.idx > prev_center_;
+    // Inside a wave the writer sorts records by type and rank of the first
+    // vertex (VertexCells): a run of one type has increasing ranks, coded as
+    // gaps. The type byte's top bit starts a new run, whose rank is absolute.
+    const std::uint32_t rank = m.cells().rank(v.idx);
+    const bool run = count_ > 0 && type == prev_type_ && rank > prev_center_;
     sec_[kSecTypes].push_back(char(std::uint8_t(type) | (run ? 0 : kRunStart)));
-    put_bucket(sec_[kSecCenters], raw_, run ? v.idx - prev_center_ - 1 : v.idx);
-    prev_center_ = v.idx;
+    put_bucket(sec_[kSecCenters], raw_, run ? rank - prev_center_ - 1 : rank);
+    prev_center_ = rank;
     prev_type_ = type;
     ++count_;
 }
@@ -90,7 +91,7 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     const int ir = wr.is_valid() ? ring_index(m, ring, wr) : -1;
     const FanPlane plane = m.fan_plane();
     const bool interior = il >= 0 && ir >= 0;
-    put_head(RecordType::vertex_split, kept);
+    put_head(m, RecordType::vertex_split, kept);
     put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
     put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
     const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos), now = m.position(kept);
@@ -155,7 +156,7 @@ void RecordEncoder::collapse(ReplayMesh& m, Vertex removed, Vertex into)
     const Halfedge h = ring[std::size_t(i)];
     if (!m.mesh().is_collapse_ok(h))
         throw InvalidArgument("stream: a collapse is not allowed here");
-    put_head(RecordType::edge_collapse, removed);
+    put_head(m, RecordType::edge_collapse, removed);
     put_varint(sec_[kSecRingOther], std::uint64_t(i));
     m.collapse(h, nullptr);
 }
@@ -169,7 +170,7 @@ void RecordEncoder::flip(ReplayMesh& m, Vertex a, Vertex b)
     const Edge e = SurfaceMesh::edge(ring[std::size_t(i)]);
     if (!m.mesh().is_flip_ok(e))
         throw InvalidArgument("stream: a flip is not allowed here");
-    put_head(RecordType::flip, a);
+    put_head(m, RecordType::flip, a);
     put_varint(sec_[kSecRingOther], std::uint64_t(i));
     m.flip(e, nullptr);
 }
@@ -178,7 +179,7 @@ void RecordEncoder::move(ReplayMesh& m, Vertex v, const Eigen::Vector3f& p)
 {
     if (!m.is_live(v.idx))
         throw InvalidArgument("stream: a move does not fit the mesh");
-    put_head(RecordType::move, v);
+    put_head(m, RecordType::move, v);
     const VertexPos pv = m.storable(p);
     std::uint64_t r[3];
     m.ring(v);
@@ -233,7 +234,7 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     const std::uint64_t code = get_bucket(sec_[kSecCenters], raw_, kCenterBucket);
     const std::int64_t center = (head & kRunStart) ? std::int64_t(code) : prev_center_ + 1 + std::int64_t(code);
     if (center > std::int64_t(Vertex::invalid_index) - 1)
-        return why = "bad vertex number", false;
+        return why = "bad vertex rank", false;
     f.center = std::uint64_t(center);
     auto residuals = [&](unsigned section, std::uint64_t* out) {
         for (int k = 0; k < 3; ++k)
@@ -300,9 +301,9 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
     Fields f;
     if (!read(f, why))
         return false;
-    if (!m.is_live(f.center))
+    const Vertex v(m.cells().at(f.center));
+    if (!m.is_live(v.idx))
         return why = "a record names a vertex the mesh does not have", false;
-    const Vertex v(std::uint32_t(f.center));
     const bool places = f.type == RecordType::vertex_split || f.type == RecordType::move;
     const auto ring = m.ring(v, places ? ReplayMesh::RingFor::positions : ReplayMesh::RingFor::connectivity);
     const std::uint64_t n = ring.size();

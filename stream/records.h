@@ -37,7 +37,7 @@ public:
     std::vector<std::string> take();
 
 private:
-    void put_head(RecordType type, Vertex first);
+    void put_head(const ReplayMesh& m, RecordType type, Vertex first);
     /// The index of the halfedge towards `other` in `ring`, a ring of `m`.
     /// \throws InvalidArgument when `other` is not in it.
     int ring_index(const ReplayMesh& m, std::span<const Halfedge> ring, Vertex other) const;
@@ -75,7 +75,7 @@ private:
     {
         RecordType type;
         KeptVertex mode;
-        std::uint64_t center;
+        std::uint64_t center; ///< the first vertex's rank (VertexCells)
         std::uint64_t code[2];
         std::uint64_t res[6];
     };

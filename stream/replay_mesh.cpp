@@ -97,7 +97,7 @@ bool position_from_residuals(const Quantization& q, const VertexPos& predicted, 
 }
 
 void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& q,
-                       SplitPrediction prediction)
+                       SplitPrediction prediction, unsigned cell_bits)
 {
     quant_ = q;
     prediction_ = prediction;
@@ -111,6 +111,7 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
             for (int k = 0; k < 3; ++k)
                 grid_[i][k] = std::int32_t(grid[i][k]);
     }
+    cells_.reset(next_id_, cell_bits, unsigned(std::max(quant_.bits, 0)), grid_);
 }
 
 void ReplayMesh::reserve(std::size_t splits)
@@ -120,6 +121,7 @@ void ReplayMesh::reserve(std::size_t splits)
     mesh_.reserve(mesh_.vertices_size() + splits, mesh_.edges_size() + 3 * splits, mesh_.faces_size() + 2 * splits);
     if (quant_.enabled())
         grid_.reserve(mesh_.vertices_size() + splits);
+    cells_.reserve(splits);
 }
 
 VertexPos ReplayMesh::position(Vertex v) const
@@ -506,6 +508,7 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
     // A vertex number freed by undoing this split is taken again.
     const Vertex reuse = next_id_ < mesh_.vertices_size() ? Vertex(next_id_) : Vertex();
     const Vertex nv = mesh_.vertex_split(kept, hl, hr, new_pos.p, reuse);
+    cells_.add(nv.idx, kept.idx);
     if (journal)
         journal->push_back(e);
     ++next_id_;
@@ -567,6 +570,7 @@ void ReplayMesh::undo(const UndoEntry& e)
             fail();
         mesh_.collapse(h);
         --next_id_;
+        cells_.remove_last(nv.idx);
         set(kept, saved(e));
         break;
     }

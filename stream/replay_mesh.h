@@ -12,6 +12,7 @@
 #include "stream/bits.h"
 #include "stream/format.h"
 #include "stream/quantization.h"
+#include "stream/vertex_cells.h"
 
 #include <cstdint>
 #include <span>
@@ -87,10 +88,11 @@ class ReplayMesh
 {
 public:
     /// Starts from the base mesh. \pre `grid` holds one in-range point per
-    /// base vertex when `quantization` is enabled (positions follow from it).
+    /// base vertex when `quantization` is enabled (positions follow from it);
+    /// cell_bits (VertexCells) is 0 unless it is.
     /// \throws InvalidArgument when the base is not a manifold mesh.
     void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization,
-               SplitPrediction prediction);
+               SplitPrediction prediction, unsigned cell_bits);
 
     /// Room for this many more vertex splits, so that replay does not
     /// reallocate (and copy) the mesh arrays as it grows.
@@ -99,6 +101,8 @@ public:
     const SurfaceMesh& mesh() const { return mesh_; }
     const Quantization& quantization() const { return quant_; }
     bool quantized() const { return quant_.enabled(); }
+    /// The order records name their first vertex in.
+    const VertexCells& cells() const { return cells_; }
     /// The number the next vertex split gives its new vertex.
     std::uint32_t next_id() const { return next_id_; }
     /// Whether `id` names a vertex of the current state.
@@ -203,6 +207,7 @@ private:
     SplitPrediction prediction_ = SplitPrediction::mirror;
     std::vector<std::array<std::int32_t, 3>> grid_;
     std::uint32_t next_id_ = 0;
+    VertexCells cells_;
     std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries from ring_off_
     std::vector<std::uint32_t> ring_ids_; // to_vertex of ring_, same order
     std::size_t ring_n_ = 0, ring_off_ = 0;

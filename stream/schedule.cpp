@@ -163,7 +163,9 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         }
         return s;
     };
-    std::vector<std::uint32_t> tile_of = spatial_tiles(run, tile_vertices);
+    std::vector<std::uint32_t> tile_of = options.tiles.empty()
+                                             ? spatial_tiles(run, tile_vertices)
+                                             : std::vector<std::uint32_t>(options.tiles.begin(), options.tiles.end());
     // A record follows every record it conflicts with; its wave is one more
     // than the latest of them. Per vertex, in stream order:
     //  - the last record that rewired its neighbourhood (last_write), and
@@ -190,6 +192,8 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     // tiles.
     constexpr std::uint32_t none = std::uint32_t(-1);
     const bool tiled = tile_vertices > 0 && run.n_vertices() > tile_vertices;
+    if (tile_of.size() < run.vertices_size())
+        tile_of.resize(run.vertices_size(), 0);
     struct VertexState
     {
         std::uint32_t last_write = none, last_other_write = none, last_place = none;

@@ -41,6 +41,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace meshres::stream::detail {
@@ -61,6 +62,11 @@ struct ScheduleOptions
 {
     /// Order tile by tile, about this many vertices each (0: by waves only).
     std::size_t tile_vertices = 0;
+    /// The tile of each vertex of `run` (by handle), when the caller has
+    /// them (the writer's cell ranges, VertexCells); empty: the span's
+    /// vertices in Morton order of their positions, cut every
+    /// `tile_vertices`. A vertex split's new vertex joins its kept vertex's.
+    std::span<const std::uint32_t> tiles;
     /// Let a vertex split write the final position of its kept and new
     /// vertex when the next position write of that vertex in the span is a
     /// move, and drop the move: it saves the move's type and first vertex.

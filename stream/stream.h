@@ -28,6 +28,11 @@ struct WriteOptions
     /// tile by tile, about N vertices each, for faster replay of large meshes
     /// at some bytes (stream/schedule.h). The format is the same either way.
     std::size_t tile_vertices = 0;
+    /// Quantized streams: records name vertices by their rank in cells of
+    /// 2^cell_bits grid steps per axis (stream/vertex_cells.h), 0..5 (0: by
+    /// vertex number); −1: chosen by the size of the largest state (0 up to
+    /// 65,536 vertices). Lossless streams always use vertex numbers.
+    int cell_bits = -1;
 };
 
 /// Encodes a hierarchy: the coarsest level as the base, then refinement
@@ -61,6 +66,9 @@ struct StreamInfo
     /// or shifted (a hierarchy of mostly half-edge collapses,
     /// CollapsePlacement::endpoint); else every one is mirrored.
     bool split_modes = false;
+    /// Records name their first vertex by rank in cells of 2^cell_bits grid
+    /// steps per axis (stream/vertex_cells.h); 0: by vertex number.
+    unsigned cell_bits = 0;
 };
 
 /// Incremental reader: accepts bytes as they arrive and applies every block

@@ -90,6 +90,9 @@ public:
             throw InvalidArgument("stream: quantization bits must be between " +
                                   std::to_string(kMinQuantizationBits) + " and " +
                                   std::to_string(kMaxQuantizationBits));
+        if (opt_.cell_bits < -1 || opt_.cell_bits > int(detail::VertexCells::kMaxBits))
+            throw InvalidArgument("stream: cell_bits must be between -1 and " +
+                                  std::to_string(detail::VertexCells::kMaxBits));
         Eigen::Vector3f lo, hi;
         bounding_box(h_, lo, hi);
         detail::FileHeader fh;
@@ -97,6 +100,7 @@ public:
         {
             fh.flags = kFlagQuantized;
             fh.quantization_bits = std::uint8_t(opt_.quantize_bits);
+            fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? opt_.cell_bits : cell_bits_for(largest_state()));
         }
         for (int i = 0; i < 3; ++i)
         {
@@ -109,6 +113,7 @@ public:
             prediction_ = detail::SplitPrediction::per_split;
         }
         quant_ = fh.quantization();
+        cell_bits_ = fh.cell_bits;
         // Snapping moves every vertex by at most half a step per axis, so every
         // surface point by at most this much: the stored bounds include it.
         snap_error_ = quant_.enabled() ? float(0.5 * std::sqrt(3.0) * quant_.step) : 0.0f;
@@ -131,6 +136,35 @@ private:
     // Whether most collapses the stream undoes left their kept vertex in
     // place (half-edge collapses): then a split predicts it there, and codes
     // nothing but zero residuals for it. Otherwise it mirrors the new vertex.
+    // The most vertices any state of the stream has.
+    std::size_t largest_state() const
+    {
+        std::size_t n = h_.input.positions.size();
+        for (const HierarchyLevel& l : h_.levels)
+            n = std::max(n, l.vertices);
+        return n;
+    }
+
+    // Cells (VertexCells) only pay on large meshes: there they put the
+    // records of a wave in spatial order, which made the 14-bit stream of a
+    // 500k-vertex sphere 2.9% smaller and its replay a quarter faster, and
+    // tiles cheap. On the shared meshes (under 65k vertices) they change the
+    // size by −1.0 to +0.3% and cost replay 2–5% (the cell lists kept up to
+    // date), so those streams keep ranks = vertex numbers. Above that, cells
+    // of about 300 vertices of the largest state, on a surface (about 4^bits
+    // cells of the grid meet it): fewer cells cost little in bytes (a
+    // 150k-vertex sphere's stream is 0.5% larger with 8^3 cells than with
+    // 16^3), but a tile is made of whole cells.
+    static unsigned cell_bits_for(std::size_t vertices)
+    {
+        if (vertices <= (std::size_t(1) << 16))
+            return 0;
+        unsigned bits = 1;
+        while (bits < detail::VertexCells::kMaxBits && double(vertices) / double(1u << (2 * bits)) > 2.0 * 300)
+            ++bits;
+        return bits;
+    }
+
     bool collapses_mostly_keep_a_vertex() const
     {
         const std::size_t end = opt_.down_to_input ? 0 : h_.levels.front().op_end;
@@ -180,7 +214,7 @@ private:
         for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
             if (compact[v] != Vertex::invalid_index)
                 to_reader_[v] = reader_id[compact[v]];
-        reader_.reset(decoded.mesh, decoded.grid, quant_, prediction_);
+        reader_.reset(decoded.mesh, decoded.grid, quant_, prediction_, cell_bits_);
         block(BlockKind::base, true, std::uint16_t(coarsest), sections, std::uint32_t(decoded.mesh.n_vertices()),
               std::uint32_t(decoded.mesh.n_faces()), exact_state(reader_.mesh(), level_error(coarsest)));
     }
@@ -257,6 +291,8 @@ private:
         detail::ScheduleOptions so;
         so.tile_vertices = opt_.tile_vertices;
         so.fold_moves = prediction_ == detail::SplitPrediction::per_split;
+        const std::vector<std::uint32_t> tiles = cell_tiles();
+        so.tiles = tiles;
         std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, so);
         auto flush = [&](bool ends_level) {
             const std::uint32_t n = enc_.count();
@@ -265,8 +301,10 @@ private:
             block(BlockKind::refinement, ends_level, level, enc_.take(), n, 0, after);
             records_ += n;
         };
-        // Inside a wave the records commute: sort them by type, then by
-        // the reader's number of their first vertex (known when the wave starts).
+        // Inside a wave the records commute: sort them by type, then by the
+        // rank of their first vertex (known when the wave starts: the splits
+        // of a wave only add vertices at the ends of cells, which keeps the
+        // order of those before).
         std::vector<std::pair<std::uint64_t, std::size_t>> wave; // (sort key, index into order)
         std::size_t emitted = 0;
         for (std::size_t i = 0; i < order.size();)
@@ -276,7 +314,7 @@ private:
             for (; j < order.size() && order[j].wave == order[i].wave; ++j)
             {
                 const OpRecord& r = recs[order[j].log_index];
-                wave.push_back({(std::uint64_t(r.kind) << 32) | center(r).idx, j});
+                wave.push_back({(std::uint64_t(r.kind) << 32) | reader_.cells().rank(center(r).idx), j});
             }
             std::sort(wave.begin(), wave.end());
             for (const auto& [key, index] : wave)
@@ -290,6 +328,33 @@ private:
         }
         flush(true);
         check_level(level);
+    }
+
+    // With cells, tiles are runs of whole cells in their order, about
+    // tile_vertices live vertices each, so that a tile's vertices have
+    // consecutive ranks and its records' gaps stay small. Per builder handle
+    // (empty: no cells, or no tiles).
+    std::vector<std::uint32_t> cell_tiles() const
+    {
+        const detail::VertexCells& cells = reader_.cells();
+        if (opt_.tile_vertices == 0 || cells.cell_bits() == 0)
+            return {};
+        std::vector<std::uint32_t> tile_of_cell(cells.cells());
+        std::uint32_t tile = 0;
+        std::size_t live = 0;
+        for (std::size_t c = 0; c < cells.cells(); ++c)
+        {
+            tile_of_cell[c] = tile;
+            for (const std::uint32_t v : cells.members(c))
+                live += !reader_.mesh().is_deleted(Vertex(v));
+            if (live >= opt_.tile_vertices)
+                ++tile, live = 0;
+        }
+        std::vector<std::uint32_t> tiles(run_.vertices_size(), 0);
+        for (std::uint32_t v = 0; v < run_.vertices_size() && v < to_reader_.size(); ++v)
+            if (to_reader_[v] != Vertex::invalid_index)
+                tiles[v] = tile_of_cell[cells.cell(to_reader_[v])];
+        return tiles;
     }
 
     // The reader's state at the end of a span must be the builder's: the
@@ -360,6 +425,7 @@ private:
     const Hierarchy& h_;
     const WriteOptions& opt_;
     Quantization quant_;
+    unsigned cell_bits_ = 0; // VertexCells
     detail::SplitPrediction prediction_ = detail::SplitPrediction::mirror;
     float snap_error_ = 0;
     SurfaceMesh run_;                      // builder handles, for scheduling

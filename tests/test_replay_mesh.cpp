@@ -35,7 +35,7 @@ ReplayMesh replay_mesh_on_grid(const IndexedMesh& in, const Quantization& q, Spl
         p = q.snap(p);
     }
     ReplayMesh m;
-    m.reset(base, grid, q, prediction);
+    m.reset(base, grid, q, prediction, q.enabled() ? 4 : 0);
     return m;
 }
 

@@ -73,13 +73,23 @@ IndexedMesh snapped(IndexedMesh m, const stream::Quantization& q)
     return m;
 }
 
-stream::WriteOptions quantized(int bits, std::uint32_t records_per_block = 4096)
+stream::WriteOptions quantized(int bits, std::uint32_t records_per_block = 4096, int cell_bits = -1)
 {
     stream::WriteOptions o;
     o.quantize_bits = bits;
     o.records_per_block = records_per_block;
+    o.cell_bits = cell_bits;
     return o;
 }
+
+// A stream's configuration in the tests that run over several: grid bits
+// (0: lossless) and cells (-1: the writer's choice, which is none for these
+// small meshes; VertexCells).
+struct Coding
+{
+    int bits;
+    int cell_bits = -1;
+};
 
 using Run = test::CliRun;
 using test::slurp;
@@ -200,18 +210,28 @@ TEST_SUITE("stream")
     {
         const IndexedMesh m = sample("fandisk.off");
         const Hierarchy h = make_hierarchy(m, 4);
-        for (const int bits : {8, 14, 30, -14}) // -14: 14 bits, tile by tile
+        struct Config
         {
-            CAPTURE(bits);
-            stream::WriteOptions wo = quantized(std::abs(bits));
-            wo.tile_vertices = bits < 0 ? 256 : 0;
+            int bits;
+            std::size_t tile;
+            int cell_bits;
+        };
+        for (const Config c : {Config{8, 0, -1}, Config{14, 0, -1}, Config{30, 0, -1}, Config{14, 256, -1},
+                               Config{14, 0, 3}, Config{14, 256, 3}, Config{30, 256, 5}, Config{8, 0, 1}})
+        {
+            CAPTURE(c.bits);
+            CAPTURE(c.tile);
+            CAPTURE(c.cell_bits);
+            stream::WriteOptions wo = quantized(c.bits, 4096, c.cell_bits);
+            wo.tile_vertices = c.tile;
             const std::string bytes = stream::encode(h, wo);
             CHECK(bytes == stream::encode(h, wo));
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
             REQUIRE(full.complete());
             const stream::Quantization& q = full.info().quantization;
-            REQUIRE(q.bits == std::abs(bits));
+            REQUIRE(q.bits == c.bits);
+            CHECK(full.info().cell_bits == unsigned(std::max(c.cell_bits, 0)));
             CHECK(full.mesh().is_valid());
             // The finest state is the input on the grid.
             CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(snapped(m, q)));
@@ -233,7 +253,7 @@ TEST_SUITE("stream")
                                                     std::abs(double(p[i])) * 6e-8);
                 CHECK(worst <= 0.5 * q.step * (1 + 1e-9));
             }
-            if (bits == 14)
+            if (c.bits == 14 && c.tile == 0 && c.cell_bits < 0)
                 MESSAGE("fandisk, 14 bits: " << bytes.size() << " bytes, "
                                              << 8.0 * double(bytes.size()) / double(m.n_vertices())
                                              << " bits per input vertex; lossless: " << stream::encode(h).size()
@@ -241,16 +261,21 @@ TEST_SUITE("stream")
         }
         CHECK_THROWS_AS(stream::encode(h, quantized(7)), InvalidArgument);
         CHECK_THROWS_AS(stream::encode(h, quantized(31)), InvalidArgument);
+        CHECK_THROWS_AS(stream::encode(h, quantized(14, 4096, 6)), InvalidArgument);
+        CHECK_THROWS_AS(stream::encode(h, quantized(14, 4096, -2)), InvalidArgument);
+        // Lossless streams name vertices by number whatever cell_bits says.
+        CHECK(stream::encode(h, quantized(0, 4096, 3)) == stream::encode(h));
     }
 
     TEST_CASE("prefixes decode to states the full stream passes through, further as they grow")
     {
         const IndexedMesh m = sphere_mesh();
         const Hierarchy h = make_hierarchy(m, 3);
-        for (const int bits : {0, 14})
+        for (const Coding c : {Coding{0}, Coding{14}, Coding{14, 3}})
         {
-            CAPTURE(bits);
-            const std::string bytes = stream::encode(h, quantized(bits, 256));
+            CAPTURE(c.bits);
+            CAPTURE(c.cell_bits);
+            const std::string bytes = stream::encode(h, quantized(c.bits, 256, c.cell_bits));
             // States after each block of the full decode.
             std::vector<std::vector<test::CanonicalTriangle>> states;
             {
@@ -293,10 +318,12 @@ TEST_SUITE("stream")
     TEST_CASE("bit flips, truncation and forged headers give an error or a valid prefix state")
     {
         const Hierarchy h = make_hierarchy(uneven_sphere(8), 2);
-        for (const int bits : {0, 12})
+        for (const Coding c : {Coding{0}, Coding{12}, Coding{12, 2}})
         {
+            const int bits = c.bits;
             CAPTURE(bits);
-            const std::string good = stream::encode(h, quantized(bits, 64));
+            CAPTURE(c.cell_bits);
+            const std::string good = stream::encode(h, quantized(bits, 64, c.cell_bits));
             const stream::Decoder ref = decode(good, good.size());
             REQUIRE(ref.complete());
             std::mt19937_64 rng(11);
@@ -336,6 +363,22 @@ TEST_SUITE("stream")
                 CHECK(e.find("version " + std::to_string(version)) != std::string::npos);
                 CHECK_THROWS_AS(stream::Replayer{other}, InputError);
             }
+            // cell bits out of range (or on a lossless stream), or only different, with a valid checksum
+            for (const std::uint8_t cell_bits : {std::uint8_t(6), std::uint8_t(255), std::uint8_t(bits == 0 ? 1 : 5)})
+            {
+                std::string other = good;
+                other[49] = char(cell_bits);
+                const std::uint64_t sum = XXH64(other.data(), 56, 0);
+                std::memcpy(other.data() + 56, &sum, 8);
+                stream::Decoder d = decode(other, other.size());
+                if (cell_bits > 5 || bits == 0)
+                {
+                    CHECK(d.error().find("cell size") != std::string::npos);
+                    CHECK_THROWS_AS(stream::Replayer{other}, InputError);
+                }
+                else if (d.has_mesh()) // other ranks: records that do not fit, or another valid mesh
+                    CHECK(d.mesh().is_valid());
+            }
             // a block claiming a huge uncompressed size, checksum made valid
             std::string huge = good;
             const std::uint32_t claim = 0xfffffff0u;
@@ -363,10 +406,12 @@ TEST_SUITE("stream")
         // state after the last intact block, exactly.
         const IndexedMesh m = uneven_sphere(4);
         const Hierarchy h = make_hierarchy(m, 2);
-        for (const int bits : {0, 12})
+        for (const Coding c : {Coding{0}, Coding{12}, Coding{12, 2}})
         {
+            const int bits = c.bits;
             CAPTURE(bits);
-            const std::string good = stream::encode(h, quantized(bits, 48));
+            CAPTURE(c.cell_bits);
+            const std::string good = stream::encode(h, quantized(bits, 48, c.cell_bits));
             const stream::Decoder ref = decode(good, good.size());
             REQUIRE(ref.complete());
             REQUIRE(ref.blocks().size() >= 4);
@@ -428,11 +473,11 @@ TEST_SUITE("stream")
         const Hierarchy plane = build_hierarchy(m, o);
         o.normalize.collapse.placement = CollapsePlacement::endpoint; // splits with kept-vertex modes
         const Hierarchy endpoint = build_hierarchy(m, o);
-        for (const int bits : {0, 12, -12})
+        for (const int bits : {0, 12, -12, 13}) // -12: endpoint; 13: 12 bits and cells
         {
             CAPTURE(bits);
             const Hierarchy& h = bits < 0 ? endpoint : plane;
-            const std::string good = stream::encode(h, quantized(std::abs(bits), 64));
+            const std::string good = stream::encode(h, quantized(bits == 13 ? 12 : std::abs(bits), 64, bits == 13 ? 2 : -1));
             // Block offsets.
             std::vector<std::size_t> offsets;
             for (std::size_t off = stream::kFileHeaderSize; off < good.size();)
@@ -489,10 +534,11 @@ TEST_SUITE("stream")
     {
         const IndexedMesh m = sample("elephant-with-holes.off"); // boundaries: one-sided splits and collapses
         const Hierarchy h = make_hierarchy(m, 4);
-        for (const int bits : {0, 14})
+        for (const Coding c : {Coding{0}, Coding{14}, Coding{14, 3}})
         {
-            CAPTURE(bits);
-            const std::string bytes = stream::encode(h, quantized(bits, 500));
+            CAPTURE(c.bits);
+            CAPTURE(c.cell_bits);
+            const std::string bytes = stream::encode(h, quantized(c.bits, 500, c.cell_bits));
             stream::Replayer walker(bytes);
             const std::uint64_t n = walker.records_available();
             REQUIRE(n == walker.info().records);
@@ -747,5 +793,47 @@ TEST_SUITE("stream")
         REQUIRE(run_cli("extract " + cut + " -o " + a.string() + " -q", d).code == 0);
         REQUIRE(run_cli("extract " + full + " -o " + b.string() + " --level 0 -q", d).code == 0);
         CHECK(slurp(a) == slurp(b));
+    }
+}
+
+TEST_SUITE("stream")
+{
+    TEST_CASE("cells: ranks keep levels exact, and make tile-by-tile order cheap")
+    {
+        // VertexCells: vertex numbers follow the waves, so one tile's vertices
+        // are spread over the whole number range and the gaps between its
+        // records' first vertices grow; ranks follow space, so they do not.
+        gen::SphereOptions so;
+        so.frequency = 48;
+        so.unevenness = 2.0f;
+        so.bump_amplitude = 0.05f;
+        const IndexedMesh m = gen::make_sphere(so);
+        const Hierarchy h = make_hierarchy(m, 3);
+        auto encode = [&](int cell_bits, std::size_t tile) {
+            stream::WriteOptions wo = quantized(14, 4096, cell_bits);
+            wo.tile_vertices = tile;
+            return stream::encode(h, wo);
+        };
+        const std::string numbers = encode(0, 0), ranks = encode(3, 0);
+        const std::string numbers_tiled = encode(0, 512), ranks_tiled = encode(3, 512);
+        for (const std::string* s : {&ranks, &ranks_tiled})
+        {
+            const stream::Decoder d = decode(*s, s->size());
+            REQUIRE(d.complete());
+            CHECK(d.info().cell_bits == 3);
+            CHECK(test::canonical(d.mesh().to_indexed()) == test::canonical(snapped(m, d.info().quantization)));
+            for (std::size_t k = 0; k < h.levels.size(); ++k)
+                CHECK(test::canonical(decode(*s, s->size(), std::uint16_t(k)).mesh().to_indexed()) ==
+                      test::canonical(snapped(extract_level(h, k), d.info().quantization)));
+        }
+        const double tiled_cost_numbers = double(numbers_tiled.size()) / double(numbers.size());
+        const double tiled_cost_ranks = double(ranks_tiled.size()) / double(ranks.size());
+        MESSAGE(m.n_vertices() << "-vertex sphere, 14 bits: by number " << numbers.size() << " B, tiles of 512 "
+                               << numbers_tiled.size() << " B (" << tiled_cost_numbers << "x); by rank in 8^3 cells "
+                               << ranks.size() << " B, tiles " << ranks_tiled.size() << " B (" << tiled_cost_ranks
+                               << "x)");
+        CHECK(ranks.size() <= numbers.size() * 1.01);
+        CHECK(tiled_cost_ranks <= 1.06); // measured 1.043
+        CHECK(tiled_cost_ranks < tiled_cost_numbers - 0.02);
     }
 }
