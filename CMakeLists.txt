@@ -147,8 +147,10 @@ if(MESHRES_BUILD_FUZZERS)
   target_link_options(fuzz_stream_records PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_stream_records PRIVATE meshres_stream meshres_generators meshres_core)
   target_compile_options(meshres_stream PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
-  # The library itself is instrumented too, so the fuzzer sees its coverage.
+  # The library itself is instrumented too, so the fuzzer sees its coverage;
+  # whatever else links it (CLI, tests, benchmarks) then needs the runtimes.
   target_compile_options(meshres_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  target_link_options(meshres_core INTERFACE -fsanitize=address,undefined)
 endif()
 
 if(MESHRES_BUILD_TESTS)

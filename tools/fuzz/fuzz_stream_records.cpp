@@ -4,9 +4,10 @@
 // target builds the stream itself: a fixed base (a small generated sphere,
 // lossless or 10-bit quantized), then one refinement block whose sections
 // are cut from the fuzzer's bytes, packed and checksummed as the writer
-// does. Decoder and Replayer (forwards, then back to the base) must end on
-// a valid mesh or report an error; a crash, a sanitizer report, another
-// exception or an invalid mesh is a bug.
+// does, with or without split modes and cells (first byte). Decoder and
+// Replayer (forwards, then back to the base) must end on a valid mesh or
+// report an error; a crash, a sanitizer report, another exception or an
+// invalid mesh is a bug.
 //
 //   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DMESHRES_BUILD_FUZZERS=ON
 //   ninja -C build-fuzz fuzz_stream_records && build-fuzz/fuzz_stream_records -max_total_time=60
@@ -95,6 +96,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         sd::FileHeader h = seed.header;
         if (data[0] & 2) // vertex splits with kept-vertex modes
             h.flags |= kFlagSplitModes;
+        if ((data[0] & 4) && h.quantized()) // first vertices by rank in cells (VertexCells)
+            h.cell_bits = std::uint8_t(1 + (data[0] >> 3) % 5);
         h.blocks = 2;
         h.records = records;
         const std::string bytes = sd::serialize(h) + seed.base_block + sd::serialize_block(b, payload);
