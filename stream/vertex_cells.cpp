@@ -49,7 +49,11 @@ void VertexCells::reset(std::uint32_t vertices, unsigned cell_bits, unsigned gri
     {
         std::array<std::uint32_t, 3> c;
         for (int k = 0; k < 3; ++k)
+        {
+            if (grid[v][k] < 0 || (std::uint32_t(grid[v][k]) >> grid_bits) != 0)
+                throw std::logic_error("VertexCells: a grid point off the grid");
             c[k] = std::uint32_t(grid[v][k]) >> (grid_bits - bits_);
+        }
         const std::uint32_t code = interleave(c);
         cell_[v] = std::uint16_t(code);
         ++tree_[code + 1]; // sizes first: one allocation per cell

@@ -154,5 +154,8 @@ TEST_SUITE("stream")
         CHECK_THROWS_AS(bad.reset(1, 6, 10, one), std::logic_error);  // more than kMaxBits
         CHECK_THROWS_AS(bad.reset(1, 5, 4, one), std::logic_error);   // cells finer than the grid
         CHECK_THROWS_AS(bad.reset(2, 3, 10, one), std::logic_error);  // a grid point per base vertex
+        const std::vector<std::array<std::int32_t, 3>> off{{16, 0, 0}, {0, -1, 0}};
+        CHECK_THROWS_AS(bad.reset(1, 3, 4, {off.data(), 1}), std::logic_error); // past 2^4
+        CHECK_THROWS_AS(bad.reset(1, 3, 4, {off.data() + 1, 1}), std::logic_error); // negative
     }
 }
