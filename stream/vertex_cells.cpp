@@ -88,13 +88,11 @@ void VertexCells::reserve(std::size_t more)
             m.reserve(m.size() + std::size_t(double(m.size()) * per_vertex) + 2);
 }
 
-void VertexCells::add(std::uint32_t v, std::uint32_t like)
+void VertexCells::throw_not_next() { throw std::logic_error("VertexCells::add: not the next vertex number"); }
+
+void VertexCells::add_to_cell(std::uint32_t v, std::uint32_t like)
 {
-    if (v != size_ || like >= size_)
-        throw std::logic_error("VertexCells::add: not the next vertex number");
     ++size_;
-    if (bits_ == 0)
-        return;
     const std::uint32_t c = cell_[like];
     cell_.push_back(std::uint16_t(c));
     members_[c].push_back(v);
@@ -131,12 +129,8 @@ std::uint32_t VertexCells::rank(std::uint32_t v) const
     return prefix(cell_[v]) + std::uint32_t(std::lower_bound(m.begin(), m.end(), v) - m.begin());
 }
 
-std::uint32_t VertexCells::at(std::uint64_t r) const
+std::uint32_t VertexCells::at_cells(std::uint64_t r) const
 {
-    if (r >= size_)
-        return 0xffffffffu;
-    if (bits_ == 0)
-        return std::uint32_t(r);
     if (last_valid_ && r >= last_rank_)
     {
         // Walk on through at most a few cells (empty ones included).

@@ -46,7 +46,15 @@ public:
 
     /// Gives out the next number, `v` == size(), in the cell of vertex `like`.
     /// \throws std::logic_error when v is not the next number.
-    void add(std::uint32_t v, std::uint32_t like);
+    void add(std::uint32_t v, std::uint32_t like)
+    {
+        if (v != size_ || like >= size_)
+            throw_not_next();
+        if (bits_ == 0) // inline: every vertex split of replay comes here
+            ++size_;
+        else
+            add_to_cell(v, like);
+    }
     /// Takes back the last number given out (an undone split).
     /// \throws std::logic_error when v is not that number.
     void remove_last(std::uint32_t v);
@@ -56,7 +64,12 @@ public:
     /// The vertex of rank `r`, or 0xffffffff when r >= size(). Records ask
     /// for increasing ranks with small gaps, so it walks on from the last
     /// answer when it can (O(1)); else it descends the tree (O(log cells)).
-    std::uint32_t at(std::uint64_t r) const;
+    std::uint32_t at(std::uint64_t r) const
+    {
+        if (r >= size_)
+            return 0xffffffffu;
+        return bits_ == 0 ? std::uint32_t(r) : at_cells(r);
+    }
 
     /// Cells in order, and the vertex numbers in each (increasing).
     std::size_t cells() const { return bits_ == 0 ? 1 : members_.size(); }
@@ -65,6 +78,9 @@ public:
     std::span<const std::uint32_t> members(std::size_t c) const { return members_[c]; }
 
 private:
+    [[noreturn]] static void throw_not_next();
+    void add_to_cell(std::uint32_t v, std::uint32_t like);
+    std::uint32_t at_cells(std::uint64_t r) const;
     /// The number of vertices in the cells before c.
     std::uint32_t prefix(std::uint32_t c) const
     {
