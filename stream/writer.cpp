@@ -100,7 +100,7 @@ public:
         {
             fh.flags = kFlagQuantized;
             fh.quantization_bits = std::uint8_t(opt_.quantize_bits);
-            fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? opt_.cell_bits : cell_bits_for(largest_state()));
+            fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? opt_.cell_bits : cell_bits_for(largest_state(), opt_.tile_vertices));
         }
         for (int i = 0; i < 3; ++i)
         {
@@ -145,22 +145,26 @@ private:
         return n;
     }
 
-    // Cells (VertexCells) only pay on large meshes: there they put the
-    // records of a wave in spatial order, which made the 14-bit stream of a
-    // 500k-vertex sphere 2.9% smaller and its replay a quarter faster, and
-    // tiles cheap. On the shared meshes (under 65k vertices) they change the
-    // size by −1.0 to +0.3% and cost replay 2–5% (the cell lists kept up to
-    // date), so those streams keep ranks = vertex numbers. Above that, cells
-    // of about 300 vertices of the largest state, on a surface (about 4^bits
-    // cells of the grid meet it): fewer cells cost little in bytes (a
-    // 150k-vertex sphere's stream is 0.5% larger with 8^3 cells than with
-    // 16^3), but a tile is made of whole cells.
-    static unsigned cell_bits_for(std::size_t vertices)
+    // Cells (VertexCells) pay on large meshes and in tiled streams. On a
+    // 500k-vertex sphere they put a wave's records in spatial order: the
+    // 14-bit stream 2.9% smaller, replay a quarter faster. Tiles are then
+    // runs of whole cells with consecutive ranks: the cylinder's tiled
+    // stream 708,011 -> 642,752 B at the same replay speed. Untiled, on the
+    // shared meshes (under 65,536 vertices), they change sizes by -1.0 to
+    // +0.3% and cost replay 2-5% (the cell lists kept up to date), so those
+    // keep ranks = vertex numbers unless they are cut into tiles. Cells hold about 600 vertices of the
+    // largest state on a surface (about 4^bits cells of the grid meet it),
+    // at most a quarter tile: 8^3, 16^3 or 32^3 cells give a 1M-triangle
+    // sphere's streams within 0.3% of each other, but a tile is made of
+    // whole cells.
+    static unsigned cell_bits_for(std::size_t vertices, std::size_t tile_vertices)
     {
-        if (vertices <= (std::size_t(1) << 16))
+        const bool tiled = tile_vertices > 0 && vertices > tile_vertices; // else one tile
+        if (vertices <= (std::size_t(1) << 16) && !tiled)
             return 0;
+        const double per_cell = tile_vertices ? std::min(600.0, double(tile_vertices) / 4) : 600.0;
         unsigned bits = 1;
-        while (bits < detail::VertexCells::kMaxBits && double(vertices) / double(1u << (2 * bits)) > 2.0 * 300)
+        while (bits < detail::VertexCells::kMaxBits && double(vertices) / double(1u << (2 * bits)) > per_cell)
             ++bits;
         return bits;
     }

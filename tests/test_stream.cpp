@@ -231,7 +231,10 @@ TEST_SUITE("stream")
             REQUIRE(full.complete());
             const stream::Quantization& q = full.info().quantization;
             REQUIRE(q.bits == c.bits);
-            CHECK(full.info().cell_bits == unsigned(std::max(c.cell_bits, 0)));
+            if (c.cell_bits >= 0)
+                CHECK(full.info().cell_bits == unsigned(c.cell_bits));
+            else // the writer's choice for this small mesh: cells only to tile
+                CHECK((full.info().cell_bits > 0) == (c.tile > 0));
             CHECK(full.mesh().is_valid());
             // The finest state is the input on the grid.
             CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(snapped(m, q)));
