@@ -806,11 +806,7 @@ TEST_SUITE("stream")
         // VertexCells: vertex numbers follow the waves, so one tile's vertices
         // are spread over the whole number range and the gaps between its
         // records' first vertices grow; ranks follow space, so they do not.
-        gen::SphereOptions so;
-        so.frequency = 48;
-        so.unevenness = 2.0f;
-        so.bump_amplitude = 0.05f;
-        const IndexedMesh m = gen::make_sphere(so);
+        const IndexedMesh m = uneven_sphere(48);
         const Hierarchy h = make_hierarchy(m, 3);
         auto encode = [&](int cell_bits, std::size_t tile) {
             stream::WriteOptions wo = quantized(14, 4096, cell_bits);
@@ -836,7 +832,7 @@ TEST_SUITE("stream")
                                << ranks.size() << " B, tiles " << ranks_tiled.size() << " B (" << tiled_cost_ranks
                                << "x)");
         CHECK(ranks.size() <= numbers.size() * 1.01);
-        CHECK(tiled_cost_ranks <= 1.06); // measured 1.043
+        CHECK(tiled_cost_ranks <= 1.06); // measured 1.049
         CHECK(tiled_cost_ranks < tiled_cost_numbers - 0.02);
     }
 }
