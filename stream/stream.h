@@ -31,8 +31,7 @@ struct WriteOptions
     /// Quantized streams: records name vertices by their rank in cells of
     /// 2^cell_bits grid steps per axis (stream/vertex_cells.h), 0..5 (0: by
     /// vertex number); −1: chosen by the size of the largest state (0 up to
-    /// 65,536 vertices unless tile_vertices > 0). Lossless streams always
-    /// use vertex numbers.
+    /// 32,768 vertices). Lossless streams always use vertex numbers.
     int cell_bits = -1;
 };
 

@@ -145,22 +145,22 @@ private:
         return n;
     }
 
-    // Cells (VertexCells) pay on large meshes and in tiled streams. On a
+    // Cells (VertexCells) pay on meshes that outgrow the cache. On a
     // 500k-vertex sphere they put a wave's records in spatial order: the
     // 14-bit stream 2.9% smaller, replay a quarter faster. Tiles are then
-    // runs of whole cells with consecutive ranks: the cylinder's tiled
-    // stream 708,011 -> 642,752 B at the same replay speed. Untiled, on the
-    // shared meshes (under 65,536 vertices), they change sizes by -1.0 to
-    // +0.3% and cost replay 2-5% (the cell lists kept up to date), so those
-    // keep ranks = vertex numbers unless they are cut into tiles. Cells hold about 600 vertices of the
-    // largest state on a surface (about 4^bits cells of the grid meet it),
-    // at most a quarter tile: 8^3, 16^3 or 32^3 cells give a 1M-triangle
-    // sphere's streams within 0.3% of each other, but a tile is made of
-    // whole cells.
+    // runs of whole cells with consecutive ranks: the cylinder's (61k
+    // vertices) tiled stream 708,011 -> 642,783 B at the same replay speed,
+    // its untiled one 602,795 -> 604,560 B. On the other shared meshes (under
+    // 32,768 vertices) they change sizes by -1.0 to +0.3% and cost replay
+    // 2-6% (the cell lists kept up to date; tiling does not speed those up),
+    // so they keep ranks = vertex numbers. Cells hold about 600 vertices of
+    // the largest state on a surface (about 4^bits cells of the grid meet
+    // it), at most a quarter tile: 8^3, 16^3 or 32^3 cells give a
+    // 1M-triangle sphere's streams within 0.3% of each other, but a tile is
+    // made of whole cells.
     static unsigned cell_bits_for(std::size_t vertices, std::size_t tile_vertices)
     {
-        const bool tiled = tile_vertices > 0 && vertices > tile_vertices; // else one tile
-        if (vertices <= (std::size_t(1) << 16) && !tiled)
+        if (vertices <= (std::size_t(1) << 15))
             return 0;
         const double per_cell = tile_vertices ? std::min(600.0, double(tile_vertices) / 4) : 600.0;
         unsigned bits = 1;

@@ -233,8 +233,8 @@ TEST_SUITE("stream")
             REQUIRE(q.bits == c.bits);
             if (c.cell_bits >= 0)
                 CHECK(full.info().cell_bits == unsigned(c.cell_bits));
-            else // the writer's choice for this small mesh: cells only to tile
-                CHECK((full.info().cell_bits > 0) == (c.tile > 0));
+            else // the writer's choice for this small mesh: none
+                CHECK(full.info().cell_bits == 0);
             CHECK(full.mesh().is_valid());
             // The finest state is the input on the grid.
             CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(snapped(m, q)));
