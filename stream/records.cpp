@@ -35,10 +35,10 @@ void RecordEncoder::put_head(const ReplayMesh& m, RecordType type, Vertex v)
     // vertex (VertexCells): a run of one type has increasing ranks, coded as
     // gaps. The type byte's top bit starts a new run, whose rank is absolute.
     const std::uint32_t rank = m.cells().rank(v.idx);
-    const bool run = count_ > 0 && type == prev_type_ && rank > prev_center_;
+    const bool run = count_ > 0 && type == prev_type_ && rank > prev_rank_;
     sec_[kSecTypes].push_back(char(std::uint8_t(type) | (run ? 0 : kRunStart)));
-    put_bucket(sec_[kSecCenters], raw_, run ? rank - prev_center_ - 1 : rank);
-    prev_center_ = rank;
+    put_bucket(sec_[kSecCenters], raw_, run ? rank - prev_rank_ - 1 : rank);
+    prev_rank_ = rank;
     prev_type_ = type;
     ++count_;
 }
@@ -194,7 +194,7 @@ std::vector<std::string> RecordEncoder::take()
     sec_[kSecRawBits] = raw_.take();
     std::vector<std::string> out(kRefinementSections);
     out.swap(sec_);
-    prev_center_ = 0;
+    prev_rank_ = 0;
     prev_type_ = RecordType::move;
     count_ = 0;
     return out;
@@ -221,7 +221,7 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
     quantized_ = quantization.enabled();
     split_modes_ = split_modes;
     remaining_ = count;
-    prev_center_ = 0;
+    prev_rank_ = 0;
     return true;
 }
 
@@ -232,10 +232,10 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     const std::uint8_t head = sec_[kSecTypes].u8();
     f.type = RecordType(head & ~kRunStart);
     const std::uint64_t code = get_bucket(sec_[kSecCenters], raw_, kCenterBucket);
-    const std::int64_t center = (head & kRunStart) ? std::int64_t(code) : prev_center_ + 1 + std::int64_t(code);
-    if (center > std::int64_t(Vertex::invalid_index) - 1)
+    const std::int64_t rank = (head & kRunStart) ? std::int64_t(code) : prev_rank_ + 1 + std::int64_t(code);
+    if (rank > std::int64_t(Vertex::invalid_index) - 1)
         return why = "bad vertex rank", false;
-    f.center = std::uint64_t(center);
+    f.rank = std::uint64_t(rank);
     auto residuals = [&](unsigned section, std::uint64_t* out) {
         for (int k = 0; k < 3; ++k)
             out[k] = get_bucket(sec_[position_bucket_section(section, k, quantized_)], raw_, residual_bucket_);
@@ -285,7 +285,7 @@ bool RecordDecoder::read(Fields& f, std::string& why)
         return why = "truncated or corrupt record fields", false;
     if (!raw_.ok)
         return why = "truncated raw bits", false;
-    prev_center_ = center;
+    prev_rank_ = rank;
     --remaining_;
     return true;
 }
@@ -301,7 +301,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
     Fields f;
     if (!read(f, why))
         return false;
-    const Vertex v(m.cells().at(f.center));
+    const Vertex v(m.cells().at(f.rank));
     if (!m.is_live(v.idx))
         return why = "a record names a vertex the mesh does not have", false;
     const bool places = f.type == RecordType::vertex_split || f.type == RecordType::move;

@@ -46,7 +46,7 @@ private:
 
     std::vector<std::string> sec_;
     BitWriter raw_;
-    std::uint32_t prev_center_ = 0, count_ = 0;
+    std::uint32_t prev_rank_ = 0, count_ = 0;
     RecordType prev_type_ = RecordType::move;
 };
 
@@ -75,7 +75,7 @@ private:
     {
         RecordType type;
         KeptVertex mode;
-        std::uint64_t center; ///< the first vertex's rank (VertexCells)
+        std::uint64_t rank; ///< of the first vertex (VertexCells)
         std::uint64_t code[2];
         std::uint64_t res[6];
     };
@@ -87,7 +87,7 @@ private:
     bool quantized_ = false; // positions' last buckets in kSecAlongNormal
     bool split_modes_ = false;
     std::uint32_t remaining_ = 0;
-    std::int64_t prev_center_ = 0;
+    std::int64_t prev_rank_ = 0;
 };
 
 } // namespace meshres::stream::detail

@@ -7,6 +7,7 @@
 #include "stream/vertex_cells.h"
 
 #include <algorithm>
+#include <bit>
 #include <stdexcept>
 
 namespace meshres::stream::detail {
@@ -41,9 +42,7 @@ void VertexCells::reset(std::uint32_t vertices, unsigned cell_bits, unsigned gri
     const std::size_t n = std::size_t(1) << (3 * bits_);
     members_.assign(n, {});
     tree_.assign(n + 1, 0);
-    for (top_ = 1; 2 * std::size_t(top_) <= n; top_ *= 2)
-    {
-    }
+    top_ = std::uint32_t(std::bit_floor(n));
     cell_.resize(grid.size());
     for (std::uint32_t v = 0; v < grid.size(); ++v)
     {

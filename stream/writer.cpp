@@ -100,7 +100,8 @@ public:
         {
             fh.flags = kFlagQuantized;
             fh.quantization_bits = std::uint8_t(opt_.quantize_bits);
-            fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? opt_.cell_bits : cell_bits_for(largest_state(), opt_.tile_vertices));
+            fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? unsigned(opt_.cell_bits)
+                                                            : cell_bits_for(largest_state(), opt_.tile_vertices));
         }
         for (int i = 0; i < 3; ++i)
         {
@@ -133,9 +134,6 @@ public:
 private:
     float level_error(std::size_t k) const { return float(h_.levels[k].bound) + snap_error_; }
 
-    // Whether most collapses the stream undoes left their kept vertex in
-    // place (half-edge collapses): then a split predicts it there, and codes
-    // nothing but zero residuals for it. Otherwise it mirrors the new vertex.
     // The most vertices any state of the stream has.
     std::size_t largest_state() const
     {
@@ -169,6 +167,9 @@ private:
         return bits;
     }
 
+    // Whether most collapses the stream undoes left their kept vertex in
+    // place (half-edge collapses): then a split predicts it there, and codes
+    // nothing but zero residuals for it. Otherwise it mirrors the new vertex.
     bool collapses_mostly_keep_a_vertex() const
     {
         const std::size_t end = opt_.down_to_input ? 0 : h_.levels.front().op_end;
