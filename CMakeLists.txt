@@ -170,6 +170,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_op_log.cpp
     tests/test_hierarchy.cpp
     tests/test_stream.cpp
+    tests/test_records.cpp
     tests/test_replay_mesh.cpp
     tests/test_schedule.cpp
     tests/test_vertex_cells.cpp

@@ -7,6 +7,9 @@
 
 #include "core/error.h"
 
+#include <algorithm>
+#include <bit>
+
 namespace meshres::stream::detail {
 
 namespace {
@@ -25,7 +28,114 @@ std::uint64_t wing_right_code(int il, int ir, int n)
     return 1 + zigzag(std::int64_t((ir - il + n) % n) - n / 2);
 }
 
+// Whether ring indices a and b are next to each other in a ring of n.
+bool ring_adjacent(int a, int b, int n)
+{
+    const int d = a > b ? a - b : b - a;
+    return d == 1 || d == n - 1;
+}
+
 } // namespace
+
+namespace {
+
+// A wing key: the distance key (below 2^42) above the ring index.
+constexpr unsigned kIndexBits = 21;
+constexpr std::uint64_t kIndexMask = (std::uint64_t(1) << kIndexBits) - 1;
+constexpr std::uint64_t kTaken = ~std::uint64_t(0);
+
+} // namespace
+
+bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
+{
+    const std::size_t n = ring.size();
+    if (n > kIndexMask)
+        return false;
+    if (keys_.size() < n)
+    {
+        keys_.resize(n);
+        scratch_.resize(n);
+    }
+    n_ = int(n);
+    std::uint64_t* keys = keys_.data();
+    if (m.quantized())
+    {
+        // Squared grid distances are below 3 * 4^bits: those of grids finer
+        // than 20 bits lose their low bits.
+        const unsigned shift = 2 * unsigned(std::max(0, m.quantization().bits - 20));
+        const std::uint64_t* d2 = m.ring_distances().data();
+        for (std::size_t i = 0; i < n; ++i)
+            keys[i] = ((d2[i] >> shift) << kIndexBits) | i;
+        return true;
+    }
+    // The bits of a non-negative float order as the float does.
+    const Eigen::Vector3f& c = m.mesh().position(kept);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const Eigen::Vector3f& p = m.mesh().position(m.mesh().to_vertex(ring[i]));
+        double d = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            const double x = double(p[k]) - double(c[k]);
+            d += x * x;
+        }
+        keys[i] = (std::uint64_t(std::bit_cast<std::uint32_t>(float(d))) << kIndexBits) | i;
+    }
+    return true;
+}
+
+std::uint64_t WingsByDistance::rank_of(int i) const
+{
+    std::uint64_t r = 0;
+    for (int j = 0; j < n_; ++j)
+        r += keys_[std::size_t(j)] < keys_[std::size_t(i)];
+    return r;
+}
+
+namespace {
+
+// The smallest of n keys, in two chains (a minimum's dependency chain is
+// most of what the left wing costs).
+std::uint64_t smallest(const std::uint64_t* ks, int n)
+{
+    std::uint64_t a = kTaken, b = kTaken;
+    int j = 0;
+    for (; j + 1 < n; j += 2)
+    {
+        a = std::min(a, ks[j]);
+        b = std::min(b, ks[j + 1]);
+    }
+    if (j < n)
+        a = std::min(a, ks[j]);
+    return std::min(a, b);
+}
+
+} // namespace
+
+int WingsByDistance::at_rank(std::uint64_t rank)
+{
+    const int n = n_;
+    if (rank >= std::uint64_t(n))
+        return -1;
+    // Keys are distinct (their low bits are the index), so a minimum needs no
+    // branch on them; rank 0 is the usual left wing.
+    if (rank == 0)
+        return int(smallest(keys_.data(), n) & kIndexMask);
+    std::uint64_t* ks = scratch_.data();
+    std::copy(keys_.data(), keys_.data() + n, ks);
+    if (rank < 4)
+    {
+        for (std::uint64_t r = 0;; ++r)
+        {
+            const std::uint64_t best = smallest(ks, n);
+            if (r == rank)
+                return int(best & kIndexMask);
+            ks[best & kIndexMask] = kTaken;
+        }
+    }
+    std::nth_element(ks, ks + rank, ks + n);
+    return int(ks[rank] & kIndexMask);
+}
 
 RecordEncoder::RecordEncoder() : sec_(kRefinementSections) {}
 
@@ -78,7 +188,7 @@ struct SplitResiduals
 
 } // namespace
 
-void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
+bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
                           const Eigen::Vector3f& kept_pos)
 {
     if (!m.is_live(kept.idx) || (!wl.is_valid() && !wr.is_valid()) ||
@@ -87,14 +197,12 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     // ring(kept) stays the last ring computed until split() below.
     const auto ring = m.ring(kept);
     const int n = int(ring.size());
-    const int il = wl.is_valid() ? ring_index(m, ring, wl) : -1;
-    const int ir = wr.is_valid() ? ring_index(m, ring, wr) : -1;
+    int il = wl.is_valid() ? ring_index(m, ring, wl) : -1;
+    int ir = wr.is_valid() ? ring_index(m, ring, wr) : -1;
     const FanPlane plane = m.fan_plane();
     const bool interior = il >= 0 && ir >= 0;
-    put_head(m, RecordType::vertex_split, kept);
-    put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
-    put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
-    const VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos), now = m.position(kept);
+    VertexPos pn = m.storable(new_pos), pk = m.storable(kept_pos);
+    const VertexPos now = m.position(kept);
     // A shifted kept vertex is predicted first, and the new one from its new
     // place; otherwise the new vertex comes first.
     auto residuals_for = [&](KeptVertex k) {
@@ -133,8 +241,29 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
             mode = shifted.bits() < mirrored.bits() ? KeptVertex::shifted : KeptVertex::mirrored;
             r = mode == KeptVertex::shifted ? shifted : mirrored;
         }
-        sec_[kSecKeptPos].push_back(char(mode));
     }
+    put_head(m, RecordType::vertex_split, kept);
+    bool swapped = false;
+    if (interior && mode == KeptVertex::mirrored)
+    {
+        if (!wings_.load(m, kept, ring))
+            throw InvalidArgument("stream: a vertex split's kept vertex has too many neighbours");
+        if (wings_.rank_of(ir) < wings_.rank_of(il))
+        {
+            // The nearer wing is the left one: the new vertex takes kept's
+            // other side and position, and kept the new vertex's.
+            std::swap(il, ir);
+            std::swap(pn, pk);
+            r = residuals_for(mode);
+            swapped = true;
+        }
+        put_varint(sec_[kSecWingLeft], wings_.rank_of(il));
+    }
+    else
+        put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
+    put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
+    if (m.split_modes())
+        sec_[kSecKeptPos].push_back(char(mode));
     // The raw bits follow the order of prediction when a mode byte says it;
     // an implied mode is known only with the mesh, which reading the fields
     // does not need, so the new vertex then always comes first.
@@ -145,6 +274,7 @@ void RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     if (!kept_first && mode != KeptVertex::stays)
         put_residuals(kSecKeptPos, m, r.kept);
     m.split(kept, il, ir, pn, pk, nullptr);
+    return swapped;
 }
 
 void RecordEncoder::collapse(ReplayMesh& m, Vertex removed, Vertex into)
@@ -314,28 +444,36 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         int il = -1, ir = -1;
         if (f.code[0] > n)
             return why = "vertex split: bad left wing", false;
-        if (f.code[0] < n)
+        const bool interior = f.code[0] < n && f.code[1] > 0;
+        if (!m.split_modes())
+            f.mode = m.implied_mode(v, interior); // read() stored the new vertex's residuals first either way
+        if (interior && f.mode == KeptVertex::mirrored)
         {
-            il = int(f.code[0]);
-            if (f.code[1] > 0)
-            {
-                const std::int64_t off = unzigzag(f.code[1] - 1) + std::int64_t(n / 2);
-                if (off < 1 || off >= std::int64_t(n))
-                    return why = "vertex split: bad right wing", false;
-                ir = int((std::uint64_t(il) + std::uint64_t(off)) % n);
-            }
+            if (!wings_.load(m, v, ring))
+                return why = "vertex split: too many neighbours", false;
+            il = wings_.at_rank(f.code[0]);
+            if (il < 0)
+                return why = "vertex split: bad left wing", false;
         }
+        else if (interior)
+            il = int(f.code[0]);
+        if (interior)
+        {
+            const std::int64_t off = unzigzag(f.code[1] - 1) + std::int64_t(n / 2);
+            if (off < 1 || off >= std::int64_t(n))
+                return why = "vertex split: bad right wing", false;
+            ir = int((std::uint64_t(il) + std::uint64_t(off)) % n);
+        }
+        else if (f.code[0] < n)
+            il = int(f.code[0]);
         else
         {
             if (f.code[1] >= n)
                 return why = "vertex split: bad right wing", false;
             ir = int(f.code[1]);
         }
-        if ((il < 0 || ir < 0) && !m.mesh().is_boundary(v))
+        if (!interior && !m.mesh().is_boundary(v))
             return why = "vertex split: a boundary side on an interior vertex", false;
-        const bool interior = il >= 0 && ir >= 0;
-        if (!m.split_modes())
-            f.mode = m.implied_mode(v, interior); // read() stored the new vertex's residuals first either way
         VertexPos pn, pk;
         const VertexPos now = m.position(v);
         const FanPlane plane = m.fan_plane();

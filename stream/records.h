@@ -16,6 +16,35 @@
 
 namespace meshres::stream::detail {
 
+/// The left wing of a *mirrored* interior vertex split by distance from its
+/// kept vertex k (stream/FORMAT.md, "Wings"). An equation-4 collapse leaves
+/// k near the midpoint of the collapsed edge, so k's ring is stretched along
+/// that edge and the wings, across it, are mostly k's nearest neighbours.
+/// Either wing may be called the left one (swapping them swaps what the new
+/// vertex and k become: the same mesh, and the same cost of positions), so
+/// the writer makes the nearer one the left one, whose rank by distance is
+/// then mostly 0.
+class WingsByDistance
+{
+public:
+    /// Takes the squared distances from k of ring(k), as last computed (for
+    /// positions). \returns false when the ring has 2^21 entries or more.
+    bool load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring);
+    /// The rank of a ring index by distance, then index.
+    std::uint64_t rank_of(int ring_index) const;
+    /// The ring index of that rank; -1 when out of range.
+    int at_rank(std::uint64_t rank);
+
+private:
+    /// Per ring index i: distance key << 21 | i, so that keys are distinct
+    /// and order by distance, then index. The distance key is below 2^42:
+    /// quantized, the squared grid distance >> 2 max(0, bits - 20); lossless,
+    /// the bits of the squared distance as f32.
+    std::vector<std::uint64_t> keys_;    ///< n_ in use; only grows
+    std::vector<std::uint64_t> scratch_; ///< at_rank()'s, as large
+    int n_ = 0;
+};
+
 /// Codes records into the sections of one block, applying each to the mesh.
 class RecordEncoder
 {
@@ -24,7 +53,10 @@ public:
 
     /// The inverse of collapsing the new vertex into `kept` with wings wl, wr
     /// (invalid: boundary side). \throws InvalidArgument if it does not fit.
-    void split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
+    /// \returns whether it swapped the roles (WingsByDistance): then `kept`
+    /// ends where the removed vertex was (new_pos, with the fan it had), and
+    /// the reader's new vertex is the builder's `kept`.
+    bool split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, const Eigen::Vector3f& new_pos,
                const Eigen::Vector3f& kept_pos);
     /// Collapse of `removed` into its neighbour `into`. \throws InvalidArgument if not allowed.
     void collapse(ReplayMesh& m, Vertex removed, Vertex into);
@@ -46,6 +78,7 @@ private:
 
     std::vector<std::string> sec_;
     BitWriter raw_;
+    WingsByDistance wings_;
     std::uint32_t prev_rank_ = 0, count_ = 0;
     RecordType prev_type_ = RecordType::move;
 };
@@ -83,6 +116,7 @@ private:
 
     ByteCursor sec_[kRefinementSections];
     BitReader raw_;
+    WingsByDistance wings_;
     unsigned residual_bucket_ = 0;
     bool quantized_ = false; // positions' last buckets in kSecAlongNormal
     bool split_modes_ = false;

@@ -261,10 +261,13 @@ private:
             // A move the split takes over: the stream's move restores p[0].
             const Eigen::Vector3f& new_pos = s.new_move != detail::kNoMove ? recs[s.new_move].p[0] : r.p[0];
             const Eigen::Vector3f& kept_pos = s.kept_move != detail::kNoMove ? recs[s.kept_move].p[0] : r.p[1];
-            enc_.split(reader_, rid(r.a), rid(r.c), rid(r.d), new_pos, kept_pos);
+            const Vertex kept = rid(r.a);
+            const bool swapped = enc_.split(reader_, kept, rid(r.c), rid(r.d), new_pos, kept_pos);
             if (r.v.idx >= to_reader_.size())
                 to_reader_.resize(r.v.idx + 1, Vertex::invalid_index);
-            to_reader_[r.v.idx] = nv.idx;
+            // Swapped: the reader's kept vertex is the builder's removed one.
+            to_reader_[r.v.idx] = swapped ? kept.idx : nv.idx;
+            to_reader_[r.a.idx] = swapped ? nv.idx : kept.idx;
             break;
         }
         case OpKind::split:

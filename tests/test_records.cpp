@@ -1,0 +1,183 @@
+// Refinement records (stream/records.h) below the stream: the order a
+// mirrored split's left wing is coded in, and the swap that makes the nearer
+// wing the left one. Streams round-trip whatever order the writer and reader
+// agree on, so only a direct check shows that the order is by distance and
+// that a swapped split still decodes to the writer's mesh.
+
+#include "stream/records.h"
+#include "tools/generators/generators.h"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <tuple>
+#include <vector>
+
+using namespace meshres;
+using namespace meshres::stream;
+using namespace meshres::stream::detail;
+
+namespace {
+
+ReplayMesh replay_mesh(const IndexedMesh& in, int bits)
+{
+    const auto [lo, hi] = position_bounds(in.positions);
+    const Quantization q = bits > 0 ? Quantization::over_box(bits, lo, hi) : Quantization{};
+    IndexedMesh base = in;
+    std::vector<GridPoint> grid;
+    for (Eigen::Vector3f& p : base.positions)
+    {
+        if (q.enabled())
+            grid.push_back(q.to_grid(p));
+        p = q.snap(p);
+    }
+    ReplayMesh m;
+    m.reset(base, grid, q, SplitPrediction::mirror, 0);
+    return m;
+}
+
+// Squared distance from a to b as the stream compares it: in grid steps,
+// without the low bits of grids finer than 20 bits; lossless, f64 of the
+// f32 positions rounded to f32 (the bits of a non-negative float order as it).
+std::uint64_t distance_key(const ReplayMesh& m, Vertex a, Vertex b)
+{
+    const VertexPos p = m.position(a), q = m.position(b);
+    if (m.quantized())
+    {
+        std::uint64_t d = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::int64_t x = std::int64_t(q.q[k]) - p.q[k];
+            d += std::uint64_t(x * x);
+        }
+        return d >> (2 * std::max(0, m.quantization().bits - 20));
+    }
+    double d = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+        const double x = double(q.p[k]) - double(p.p[k]);
+        d += x * x;
+    }
+    return std::bit_cast<std::uint32_t>(float(d));
+}
+
+// A flat fan: a centre and `n` neighbours on a circle, neighbour i at
+// radius radius_of(i).
+IndexedMesh fan(int n, double (*radius_of)(int))
+{
+    IndexedMesh m;
+    m.positions.push_back(Eigen::Vector3f(0, 0, 0));
+    for (int i = 0; i < n; ++i)
+    {
+        const double a = 6.283185307179586 * i / n, r = radius_of(i);
+        m.positions.push_back(Eigen::Vector3f(float(r * std::cos(a)), float(r * std::sin(a)), 0));
+    }
+    for (int i = 0; i < n; ++i)
+        m.triangles.push_back({0u, std::uint32_t(1 + i), std::uint32_t(1 + (i + 1) % n)});
+    return m;
+}
+
+} // namespace
+
+TEST_SUITE("stream")
+{
+    TEST_CASE("wings by distance: at_rank inverts rank_of, in the order of distance then ring index")
+    {
+        gen::SphereOptions so;
+        so.frequency = 6;
+        so.bump_amplitude = 0.2f;
+        const IndexedMesh sphere = gen::make_sphere(so);
+        for (const int bits : {0, 8, 14, 30})
+        {
+            CAPTURE(bits);
+            ReplayMesh m = replay_mesh(sphere, bits);
+            WingsByDistance w;
+            int rings = 0;
+            for (std::uint32_t v = 0; v < m.mesh().vertices_size(); ++v)
+            {
+                const auto ring = m.ring(Vertex(v));
+                REQUIRE(w.load(m, Vertex(v), ring));
+                std::vector<std::tuple<std::uint64_t, int>> want;
+                for (int i = 0; i < int(ring.size()); ++i)
+                    want.emplace_back(distance_key(m, Vertex(v), m.mesh().to_vertex(ring[std::size_t(i)])), i);
+                std::sort(want.begin(), want.end());
+                for (std::size_t r = 0; r < want.size(); ++r)
+                {
+                    const int i = std::get<1>(want[r]);
+                    REQUIRE(w.rank_of(i) == r);
+                    REQUIRE(w.at_rank(r) == i);
+                }
+                CHECK(w.at_rank(ring.size()) == -1);
+                ++rings;
+            }
+            CHECK(rings == int(m.mesh().vertices_size()));
+        }
+        // Equal distances: the ring index decides (a lossless square fan).
+        IndexedMesh square;
+        square.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+        square.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 1}};
+        ReplayMesh flat = replay_mesh(square, 0);
+        const auto ring = flat.ring(Vertex(0));
+        WingsByDistance w;
+        REQUIRE(w.load(flat, Vertex(0), ring));
+        for (std::size_t r = 0; r < ring.size(); ++r)
+            CHECK(w.at_rank(r) == int(r));
+    }
+
+    TEST_CASE("a mirrored split is coded with its nearer wing on the left, swapped if need be, and decodes to the "
+              "writer's mesh")
+    {
+        // Of a hexagon fan's neighbours, base vertex 1 is the nearest and
+        // vertex 4, across, the next: the wings of a collapse along the axis
+        // between them.
+        const IndexedMesh hex = fan(6, [](int i) { return i == 0 ? 0.5 : i == 3 ? 0.6 : 1.0; });
+        for (const int bits : {0, 14})
+            for (const bool nearer_right : {false, true})
+            {
+                CAPTURE(bits);
+                CAPTURE(nearer_right);
+                ReplayMesh writer = replay_mesh(hex, bits), reader = replay_mesh(hex, bits);
+                const Vertex wl(nearer_right ? 4 : 1), wr(nearer_right ? 1 : 4);
+                const Eigen::Vector3f new_pos(0.0f, -0.3f, 0.01f), kept_pos(0.0f, 0.3f, -0.01f);
+                RecordEncoder enc;
+                const bool swapped = enc.split(writer, Vertex(0), wl, wr, new_pos, kept_pos);
+                CHECK(swapped == nearer_right);
+                const auto sections = enc.take();
+                REQUIRE(sections[kSecWingLeft].size() == 1);
+                CHECK(sections[kSecWingLeft][0] == 0); // the nearest neighbour
+                RecordDecoder dec;
+                std::string why;
+                REQUIRE(dec.open(sections, 1, writer.quantization(), false, why));
+                REQUIRE_MESSAGE(dec.apply(reader, nullptr, why), why);
+                CHECK(dec.consumed_exactly());
+                // The same mesh, vertex for vertex: the reader numbers as the writer did.
+                REQUIRE(reader.mesh().vertices_size() == writer.mesh().vertices_size());
+                for (std::uint32_t v = 0; v < writer.mesh().vertices_size(); ++v)
+                {
+                    const VertexPos a = writer.position(Vertex(v)), b = reader.position(Vertex(v));
+                    CHECK(std::memcmp(a.p.data(), b.p.data(), sizeof(float) * 3) == 0);
+                    CHECK(a.q == b.q);
+                }
+                auto faces = [](const ReplayMesh& r) {
+                    std::vector<std::array<std::uint32_t, 3>> out;
+                    for (std::uint32_t f = 0; f < r.mesh().faces_size(); ++f)
+                    {
+                        Vertex t[3];
+                        r.mesh().face_vertices(Face(f), t);
+                        out.push_back({t[0].idx, t[1].idx, t[2].idx});
+                    }
+                    return out;
+                };
+                const auto fw = faces(writer), fr = faces(reader);
+                CHECK(fw == fr);
+                // Swapped, kept (vertex 0) ends where the removed vertex was.
+                const VertexPos at_kept = writer.position(Vertex(0));
+                const VertexPos want = writer.storable(swapped ? new_pos : kept_pos);
+                CHECK(std::memcmp(at_kept.p.data(), want.p.data(), sizeof(float) * 3) == 0);
+            }
+    }
+}
