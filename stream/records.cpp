@@ -63,9 +63,9 @@ bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Hal
         // Squared grid distances are below 3 * 4^bits: those of grids finer
         // than 20 bits lose their low bits.
         const unsigned shift = 2 * unsigned(std::max(0, m.quantization().bits - 20));
-        const std::uint64_t* d2 = m.ring_distances().data();
+        m.ring_distances(kept, keys);
         for (std::size_t i = 0; i < n; ++i)
-            keys[i] = ((d2[i] >> shift) << kIndexBits) | i;
+            keys[i] = ((keys[i] >> shift) << kIndexBits) | i;
         return true;
     }
     // The bits of a non-negative float order as the float does.

@@ -164,10 +164,6 @@ VertexPos ReplayMesh::saved(const UndoEntry& e) const
     return r;
 }
 
-namespace {
-const std::array<std::int32_t, 3> kNoGrid = {0, 0, 0};
-} // namespace
-
 std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
 {
     ring_n_ = 0;
@@ -184,7 +180,6 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     std::size_t n = 0, start = 0, cap = ring_.size();
     Halfedge* hs = ring_.data();
     std::uint32_t* ids = ring_ids_.data();
-    std::uint64_t* d2 = ring_d2_.data();
     std::uint32_t smallest = Vertex::invalid_index;
     // Quantized: the ring's coordinate sums and Newell's normal are gathered
     // on the way, while the walk waits on its next halfedge (fan_plane and
@@ -193,7 +188,6 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     std::uint64_t normal[3] = {0, 0, 0};
     const std::array<std::int32_t, 3>* first = nullptr;
     const std::array<std::int32_t, 3>* prev = nullptr;
-    const std::array<std::int32_t, 3>& center = grid_.empty() ? kNoGrid : grid_[v.idx];
     Halfedge h = h0;
     do
     {
@@ -204,10 +198,8 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
             cap = std::max<std::size_t>(64, 2 * cap);
             ring_.resize(cap);
             ring_ids_.resize(cap);
-            ring_d2_.resize(cap);
             hs = ring_.data();
             ids = ring_ids_.data();
-            d2 = ring_d2_.data();
         }
         const std::uint32_t w = mesh_.to_vertex(h).idx;
         if (w < smallest)
@@ -224,13 +216,6 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
             sum[0] += (*at)[0];
             sum[1] += (*at)[1];
             sum[2] += (*at)[2];
-            std::uint64_t d = 0;
-            for (int k = 0; k < 3; ++k)
-            {
-                const std::int64_t x = std::int64_t((*at)[k]) - center[k];
-                d += std::uint64_t(x * x);
-            }
-            d2[n - 1] = d;
             if (prev)
                 newell_edge(normal, *prev, *at);
             else
@@ -269,15 +254,11 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     {
         ring_.resize(n + start);
         ring_ids_.resize(n + start);
-        ring_d2_.resize(n + start);
         hs = ring_.data();
         ids = ring_ids_.data();
-        d2 = ring_d2_.data();
     }
     std::copy(hs, hs + start, hs + n);
     std::copy(ids, ids + start, ids + n);
-    if (sums)
-        std::copy(d2, d2 + start, d2 + n);
     ring_off_ = start;
     return {hs + start, n};
 }
@@ -384,6 +365,25 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     }
     r.p = q.cast<float>();
     return r;
+}
+
+void ReplayMesh::ring_distances(Vertex v, std::uint64_t* out) const
+{
+    if (!quant_.enabled())
+        throw std::logic_error("ReplayMesh::ring_distances: a lossless stream has no grid");
+    const std::uint32_t* ids = ring_ids_.data() + ring_off_;
+    const auto& c = grid_[v.idx];
+    for (std::size_t i = 0; i < ring_n_; ++i)
+    {
+        const auto& g = grid_[ids[i]];
+        std::uint64_t d = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::int64_t x = std::int64_t(g[k]) - c[k];
+            d += std::uint64_t(x * x);
+        }
+        out[i] = d;
+    }
 }
 
 FanPlane ReplayMesh::fan_plane() const

@@ -16,7 +16,6 @@
 
 #include <cstdint>
 #include <span>
-#include <stdexcept>
 #include <vector>
 
 namespace meshres::stream::detail {
@@ -178,14 +177,10 @@ public:
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
                            bool interior_edge) const;
 
-    /// Quantized: the squared grid distances from the vertex whose ring was
-    /// last computed (for positions) to its ring's vertices, in ring order.
-    std::span<const std::uint64_t> ring_distances() const
-    {
-        if (!ring_sums_ || !quant_.enabled())
-            throw std::logic_error("ReplayMesh::ring_distances: no quantized ring computed for positions");
-        return {ring_d2_.data() + ring_off_, ring_n_};
-    }
+    /// Quantized: the squared grid distances from v, whose ring was last
+    /// computed, to its ring's vertices, in ring order (out: ring size).
+    /// \throws std::logic_error on a lossless stream.
+    void ring_distances(Vertex v, std::uint64_t* out) const;
 
     /// The plane of the fan of the vertex whose ring was last computed. Its
     /// normal is the sum of the cross products of consecutive ring vertices
@@ -220,7 +215,6 @@ private:
     VertexCells cells_;
     std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries from ring_off_
     std::vector<std::uint32_t> ring_ids_; // to_vertex of ring_, same order
-    std::vector<std::uint64_t> ring_d2_;  // quantized, for positions: squared distances (ring_distances)
     std::size_t ring_n_ = 0, ring_off_ = 0;
     std::int64_t ring_sum_[3] = {0, 0, 0};     // quantized: the last ring's grid coordinate sums
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
