@@ -46,27 +46,33 @@ constexpr std::uint64_t kTaken = ~std::uint64_t(0);
 
 } // namespace
 
-bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
+namespace {
+
+// The ring's keys (WingsByDistance::keys_) into `keys` when given, and
+// their minimum.
+std::uint64_t distance_keys(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t* keys)
 {
     const std::size_t n = ring.size();
-    if (n > kIndexMask)
-        return false;
-    if (keys_.size() < n)
-    {
-        keys_.resize(n);
-        scratch_.resize(n);
-    }
-    n_ = int(n);
-    std::uint64_t* keys = keys_.data();
+    std::uint64_t least = ~std::uint64_t(0);
     if (m.quantized())
     {
         // Squared grid distances are below 3 * 4^bits: those of grids finer
         // than 20 bits lose their low bits.
         const unsigned shift = 2 * unsigned(std::max(0, m.quantization().bits - 20));
-        m.ring_distances(kept, keys);
+        const std::uint32_t* ids = m.ring_ids().data();
+        const auto& c = m.grid_point(kept);
         for (std::size_t i = 0; i < n; ++i)
-            keys[i] = ((keys[i] >> shift) << kIndexBits) | i;
-        return true;
+        {
+            const auto& g = m.grid_point(Vertex(ids[i]));
+            const std::int64_t x = std::int64_t(g[0]) - c[0], y = std::int64_t(g[1]) - c[1],
+                               z = std::int64_t(g[2]) - c[2];
+            const std::uint64_t key =
+                ((std::uint64_t(x * x) + std::uint64_t(y * y) + std::uint64_t(z * z)) >> shift << kIndexBits) | i;
+            if (keys)
+                keys[i] = key;
+            least = std::min(least, key);
+        }
+        return least;
     }
     // The bits of a non-negative float order as the float does.
     const Eigen::Vector3f& c = m.mesh().position(kept);
@@ -79,9 +85,36 @@ bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Hal
             const double x = double(p[k]) - double(c[k]);
             d += x * x;
         }
-        keys[i] = (std::uint64_t(std::bit_cast<std::uint32_t>(float(d))) << kIndexBits) | i;
+        const std::uint64_t key = (std::uint64_t(std::bit_cast<std::uint32_t>(float(d))) << kIndexBits) | i;
+        if (keys)
+            keys[i] = key;
+        least = std::min(least, key);
     }
+    return least;
+}
+
+} // namespace
+
+bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
+{
+    const std::size_t n = ring.size();
+    if (n > kIndexMask)
+        return false;
+    if (keys_.size() < n)
+    {
+        keys_.resize(n);
+        scratch_.resize(n);
+    }
+    n_ = int(n);
+    distance_keys(m, kept, ring, keys_.data());
     return true;
+}
+
+int WingsByDistance::nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
+{
+    if (ring.empty() || ring.size() > kIndexMask)
+        return -1;
+    return int(distance_keys(m, kept, ring, nullptr) & kIndexMask);
 }
 
 std::uint64_t WingsByDistance::rank_of(int i) const
@@ -449,9 +482,10 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             f.mode = m.implied_mode(v, interior); // read() stored the new vertex's residuals first either way
         if (interior && f.mode == KeptVertex::mirrored)
         {
-            if (!wings_.load(m, v, ring))
-                return why = "vertex split: too many neighbours", false;
-            il = wings_.at_rank(f.code[0]);
+            if (f.code[0] == 0)
+                il = wings_.nearest(m, v, ring); // the usual case, in one pass
+            else if (wings_.load(m, v, ring))
+                il = wings_.at_rank(f.code[0]);
             if (il < 0)
                 return why = "vertex split: bad left wing", false;
         }

@@ -31,8 +31,10 @@ public:
     bool load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring);
     /// The rank of a ring index by distance, then index.
     std::uint64_t rank_of(int ring_index) const;
-    /// The ring index of that rank; -1 when out of range.
+    /// The ring index of that rank (after load()); -1 when out of range.
     int at_rank(std::uint64_t rank);
+    /// at_rank(0) without load(); -1 for an empty ring or one of 2^21 or more.
+    static int nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring);
 
 private:
     /// Per ring index i: distance key << 21 | i, so that keys are distinct

@@ -367,25 +367,6 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     return r;
 }
 
-void ReplayMesh::ring_distances(Vertex v, std::uint64_t* out) const
-{
-    if (!quant_.enabled())
-        throw std::logic_error("ReplayMesh::ring_distances: a lossless stream has no grid");
-    const std::uint32_t* ids = ring_ids_.data() + ring_off_;
-    const auto& c = grid_[v.idx];
-    for (std::size_t i = 0; i < ring_n_; ++i)
-    {
-        const auto& g = grid_[ids[i]];
-        std::uint64_t d = 0;
-        for (int k = 0; k < 3; ++k)
-        {
-            const std::int64_t x = std::int64_t(g[k]) - c[k];
-            d += std::uint64_t(x * x);
-        }
-        out[i] = d;
-    }
-}
-
 FanPlane ReplayMesh::fan_plane() const
 {
     // Newell's formula: the sum of the fan's triangle normals (c, a_i, a_i+1)

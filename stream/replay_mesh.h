@@ -177,10 +177,10 @@ public:
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
                            bool interior_edge) const;
 
-    /// Quantized: the squared grid distances from v, whose ring was last
-    /// computed, to its ring's vertices, in ring order (out: ring size).
-    /// \throws std::logic_error on a lossless stream.
-    void ring_distances(Vertex v, std::uint64_t* out) const;
+    /// The vertex numbers of the ring last computed, in ring order.
+    std::span<const std::uint32_t> ring_ids() const { return {ring_ids_.data() + ring_off_, ring_n_}; }
+    /// A vertex's grid coordinates. \pre quantized(), and v a vertex number given out.
+    const std::array<std::int32_t, 3>& grid_point(Vertex v) const { return grid_[v.idx]; }
 
     /// The plane of the fan of the vertex whose ring was last computed. Its
     /// normal is the sum of the cross products of consecutive ring vertices

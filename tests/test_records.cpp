@@ -112,6 +112,7 @@ TEST_SUITE("stream")
                     REQUIRE(w.at_rank(r) == i);
                 }
                 CHECK(w.at_rank(ring.size()) == -1);
+                CHECK(WingsByDistance::nearest(m, Vertex(v), ring) == std::get<1>(want[0]));
                 ++rings;
             }
             CHECK(rings == int(m.mesh().vertices_size()));
