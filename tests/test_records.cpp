@@ -5,6 +5,7 @@
 // that a swapped split still decodes to the writer's mesh.
 
 #include "stream/records.h"
+#include "tests/replay_mesh_on_grid.h"
 #include "tools/generators/generators.h"
 
 #include <doctest/doctest.h>
@@ -25,19 +26,7 @@ namespace {
 
 ReplayMesh replay_mesh(const IndexedMesh& in, int bits)
 {
-    const auto [lo, hi] = position_bounds(in.positions);
-    const Quantization q = bits > 0 ? Quantization::over_box(bits, lo, hi) : Quantization{};
-    IndexedMesh base = in;
-    std::vector<GridPoint> grid;
-    for (Eigen::Vector3f& p : base.positions)
-    {
-        if (q.enabled())
-            grid.push_back(q.to_grid(p));
-        p = q.snap(p);
-    }
-    ReplayMesh m;
-    m.reset(base, grid, q, SplitPrediction::mirror, 0);
-    return m;
+    return quantized_replay_mesh(in, bits, SplitPrediction::mirror);
 }
 
 // Squared distance from a to b as the stream compares it: in grid steps,

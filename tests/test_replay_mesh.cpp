@@ -5,6 +5,7 @@
 // and on boundary vertices, whose polygon passes through the vertex itself.
 
 #include "stream/replay_mesh.h"
+#include "tests/replay_mesh_on_grid.h"
 #include "tools/generators/generators.h"
 
 #include <Eigen/Geometry>
@@ -21,31 +22,6 @@ using namespace meshres::stream;
 using namespace meshres::stream::detail;
 
 namespace {
-
-// The base mesh snapped to the grid of `q` (none when disabled), as a reader
-// starts from it.
-ReplayMesh replay_mesh_on_grid(const IndexedMesh& in, const Quantization& q, SplitPrediction prediction)
-{
-    IndexedMesh base = in;
-    std::vector<GridPoint> grid;
-    for (Eigen::Vector3f& p : base.positions)
-    {
-        if (q.enabled())
-            grid.push_back(q.to_grid(p));
-        p = q.snap(p);
-    }
-    ReplayMesh m;
-    m.reset(base, grid, q, prediction, q.enabled() ? 4 : 0);
-    return m;
-}
-
-// The same on a `bits`-bit grid over the mesh's bounding box (lossless for 0).
-ReplayMesh quantized_replay_mesh(const IndexedMesh& in, int bits)
-{
-    const auto [lo, hi] = position_bounds(in.positions);
-    const Quantization q = bits > 0 ? Quantization::over_box(bits, lo, hi) : Quantization{};
-    return replay_mesh_on_grid(in, q, SplitPrediction::per_split);
-}
 
 // Newell's area vector of the polygon through `points`, closed.
 Eigen::Matrix<std::int64_t, 3, 1> newell(const std::vector<GridPoint>& points)
