@@ -1,7 +1,8 @@
 // Copyright meshres developers. MIT licence.
 // Refinement records: the first vertex as a delta from the previous
-// record's, other vertices as indices into its canonical ring, positions as
-// residuals of the ReplayMesh predictors.
+// record's, other vertices as indices into its canonical ring (a mirrored
+// split's left wing by distance: WingsByDistance), positions as residuals of
+// the ReplayMesh predictors.
 
 #include "stream/records.h"
 
@@ -28,25 +29,10 @@ std::uint64_t wing_right_code(int il, int ir, int n)
     return 1 + zigzag(std::int64_t((ir - il + n) % n) - n / 2);
 }
 
-// Whether ring indices a and b are next to each other in a ring of n.
-bool ring_adjacent(int a, int b, int n)
-{
-    const int d = a > b ? a - b : b - a;
-    return d == 1 || d == n - 1;
-}
-
-} // namespace
-
-namespace {
-
 // A wing key: the distance key (below 2^42) above the ring index.
 constexpr unsigned kIndexBits = 21;
 constexpr std::uint64_t kIndexMask = (std::uint64_t(1) << kIndexBits) - 1;
 constexpr std::uint64_t kTaken = ~std::uint64_t(0);
-
-} // namespace
-
-namespace {
 
 // The ring's keys (WingsByDistance::keys_) into `keys` when given, and
 // their minimum.

@@ -27,7 +27,8 @@ namespace meshres::stream::detail {
 class WingsByDistance
 {
 public:
-    /// Takes the squared distances from k of ring(k), as last computed. \returns false when the ring has 2^21 entries or more.
+    /// Takes the squared distances from k of ring(k), as last computed.
+    /// \returns false when the ring has 2^21 entries or more.
     bool load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring);
     /// The rank of a ring index by distance, then index.
     std::uint64_t rank_of(int ring_index) const;
