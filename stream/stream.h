@@ -26,7 +26,7 @@ struct WriteOptions
     int quantize_bits = 0;
     /// 0: records in waves over the whole mesh (the smallest stream). N > 0:
     /// tile by tile, about N vertices each, for faster replay of large meshes
-    /// at some bytes (stream/schedule.h; 3-6% at 14 bits above 32,768
+    /// at some bytes (stream/schedule.h; 4-7% at 14 bits above 32,768
     /// vertices, where cells keep a tile's ranks consecutive). The format
     /// is the same either way.
     std::size_t tile_vertices = 0;

@@ -256,7 +256,7 @@ Command add_build(CLI::App& app)
                   "End the records at level 0: a smaller stream whose finest state is level 0, not the input");
     sub->add_option("--tile-vertices", args->tile_vertices,
                     "Order the records tile by tile, about N vertices each (e.g. 4096), so that replaying a large "
-                    "mesh stays in cache: at 14 bits on meshes above 32k vertices, 1.4-1.7x the replay speed for 3-6% "
+                    "mesh stays in cache: at 14 bits on meshes above 32k vertices, 1.3-1.8x the replay speed for 4-7% "
                     "more bytes; default 0, waves over the whole mesh")
         ->check(CLI::Validator(
             [](std::string& v) {
