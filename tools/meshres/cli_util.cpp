@@ -189,8 +189,8 @@ void add_placement_option(CLI::App& sub, std::string& value)
         names.push_back(name);
     sub.add_option("--placement", value,
                    "Collapse placement: plane (the paper's equation 4), midpoint, or endpoint (half-edge "
-                   "collapses: coarser levels mostly keep the finer positions, so a 14-bit stream is 5-26% "
-                   "smaller, a lossless one 17-35%)")
+                   "collapses: coarser levels mostly keep the finer positions, so a 14-bit stream is up to 21% "
+                   "smaller (0.5-2% on nearly regular meshes), a lossless one 17-35%)")
         ->check(CLI::IsMember(names))
         ->capture_default_str();
 }
