@@ -267,7 +267,8 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     {
         if (!wings_.load(m, kept, ring))
             throw InvalidArgument("stream: a vertex split's kept vertex has too many neighbours");
-        if (wings_.rank_of(ir) < wings_.rank_of(il))
+        const std::uint64_t rank_left = wings_.rank_of(il), rank_right = wings_.rank_of(ir);
+        if (rank_right < rank_left)
         {
             // The nearer wing is the left one: the new vertex takes kept's
             // other side and position, and kept the new vertex's.
@@ -276,7 +277,7 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
             r = residuals_for(mode);
             swapped = true;
         }
-        put_varint(sec_[kSecWingLeft], wings_.rank_of(il));
+        put_varint(sec_[kSecWingLeft], std::min(rank_left, rank_right));
     }
     else
         put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
@@ -460,23 +461,20 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
     {
     case RecordType::vertex_split:
     {
-        int il = -1, ir = -1;
         if (f.code[0] > n)
             return why = "vertex split: bad left wing", false;
         const bool interior = f.code[0] < n && f.code[1] > 0;
         if (!m.split_modes())
             f.mode = m.implied_mode(v, interior); // read() stored the new vertex's residuals first either way
+        int il = f.code[0] < n ? int(f.code[0]) : -1, ir = -1;
         if (interior && f.mode == KeptVertex::mirrored)
         {
-            if (f.code[0] == 0)
-                il = wings_.nearest(m, v, ring); // the usual case, in one pass
-            else if (wings_.load(m, v, ring))
-                il = wings_.at_rank(f.code[0]);
+            // The left wing's rank by distance (WingsByDistance).
+            il = f.code[0] == 0 ? wings_.nearest(m, v, ring) // the usual case, in one pass
+                                : wings_.load(m, v, ring) ? wings_.at_rank(f.code[0]) : -1;
             if (il < 0)
                 return why = "vertex split: bad left wing", false;
         }
-        else if (interior)
-            il = int(f.code[0]);
         if (interior)
         {
             const std::int64_t off = unzigzag(f.code[1] - 1) + std::int64_t(n / 2);
@@ -484,9 +482,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
                 return why = "vertex split: bad right wing", false;
             ir = int((std::uint64_t(il) + std::uint64_t(off)) % n);
         }
-        else if (f.code[0] < n)
-            il = int(f.code[0]);
-        else
+        else if (il < 0)
         {
             if (f.code[1] >= n)
                 return why = "vertex split: bad right wing", false;
