@@ -80,6 +80,10 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
     for (std::size_t i = 0; i < de.size(); ++i)
         ne += i == 0 || de[i].key != de[i - 1].key;
     SurfaceMesh m;
+    // Capacity for as many edges as corners: the normalizer's splits then
+    // grow the arrays in place, where a reallocation would hold the old and
+    // the new arrays at once (the peak memory of a normalize).
+    m.reserve(nv, de.size(), nf);
     m.vpos_ = in.positions;
     m.vhe_.assign(nv, Halfedge::invalid_index);
     m.vdel_.assign(nv, 0);
