@@ -94,6 +94,8 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
     m.hprev_.assign(2 * ne, Halfedge::invalid_index);
     m.hface_.assign(2 * ne, Face::invalid_index);
     m.edel_.assign(ne, 0);
+    m.n_halfedges_ = std::uint32_t(2 * ne);
+    m.n_faces_ = std::uint32_t(nf);
     std::uint32_t next_edge = 0;
 
     // corner -> halfedge

@@ -9,6 +9,7 @@
 #include "core/error.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 
 namespace meshres {
@@ -35,26 +36,65 @@ Vertex SurfaceMesh::add_vertex(const Eigen::Vector3f& p)
     return Vertex(static_cast<std::uint32_t>(vpos_.size() - 1));
 }
 
+namespace {
+
+// Elements added per growth of the halfedge and face arrays: a slack of at
+// most a few kilobytes per array, within the capacity reserve() set.
+constexpr std::size_t kGrowthChunk = 1024;
+
+// Slack elements are written before use (new_edge, new_face): zeros, which
+// resize writes with memset.
+template <class T> void grow_to(std::vector<T>& v, std::size_t n)
+{
+    if (v.size() < n)
+        v.resize(n);
+}
+
+} // namespace
+
+void SurfaceMesh::grow_halfedges()
+{
+    const std::size_t n = std::size_t(n_halfedges_) + kGrowthChunk;
+    if (n > Halfedge::invalid_index)
+        throw std::length_error("SurfaceMesh: too many halfedges");
+    for (auto* a : {&hto_, &hnext_, &hprev_, &hface_})
+        grow_to(*a, n);
+    grow_to(edel_, n / 2);
+}
+
+void SurfaceMesh::grow_faces()
+{
+    const std::size_t n = std::size_t(n_faces_) + kGrowthChunk;
+    if (n > Face::invalid_index)
+        throw std::length_error("SurfaceMesh: too many faces");
+    grow_to(fhe_, n);
+    grow_to(fdel_, n);
+}
+
 Halfedge SurfaceMesh::new_edge(Vertex a, Vertex b)
 {
-    const auto h = static_cast<std::uint32_t>(hto_.size());
-    hto_.push_back(b.idx);
-    hto_.push_back(a.idx);
-    for (int i = 0; i < 2; ++i)
-    {
-        hnext_.push_back(Halfedge::invalid_index);
-        hprev_.push_back(Halfedge::invalid_index);
-        hface_.push_back(Face::invalid_index);
-    }
-    edel_.push_back(0);
+    const std::uint32_t h = n_halfedges_;
+    if (std::size_t(h) + 2 > hto_.size())
+        grow_halfedges();
+    hto_[h] = b.idx;
+    hto_[h + 1] = a.idx;
+    hnext_[h] = hnext_[h + 1] = Halfedge::invalid_index;
+    hprev_[h] = hprev_[h + 1] = Halfedge::invalid_index;
+    hface_[h] = hface_[h + 1] = Face::invalid_index;
+    edel_[h >> 1] = 0;
+    n_halfedges_ = h + 2;
     return Halfedge(h);
 }
 
 Face SurfaceMesh::new_face()
 {
-    fhe_.push_back(Halfedge::invalid_index);
-    fdel_.push_back(0);
-    return Face(static_cast<std::uint32_t>(fhe_.size() - 1));
+    const std::uint32_t f = n_faces_;
+    if (std::size_t(f) + 1 > fhe_.size())
+        grow_faces();
+    fhe_[f] = Halfedge::invalid_index;
+    fdel_[f] = 0;
+    n_faces_ = f + 1;
+    return Face(f);
 }
 
 unsigned SurfaceMesh::valence(Vertex v) const
@@ -296,7 +336,7 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     for (Halfedge h = start; h != stop; h = cw_rotated(h))
     {
         moving.push_back(h);
-        if (moving.size() > hto_.size())
+        if (moving.size() > halfedges_size())
             throw InvalidArgument("vertex_split: the wings do not bound a fan of the kept vertex");
     }
 
@@ -519,7 +559,7 @@ IndexedMesh SurfaceMesh::to_indexed() const
         out.positions.push_back(vpos_[i]);
     }
     out.triangles.reserve(n_faces());
-    for (std::uint32_t f = 0; f < fhe_.size(); ++f)
+    for (std::uint32_t f = 0; f < n_faces_; ++f)
     {
         if (fdel_[f])
             continue;
@@ -537,13 +577,13 @@ bool SurfaceMesh::is_valid(std::string* why) const
             *why = s;
         return false;
     };
-    for (std::uint32_t hi = 0; hi < hto_.size(); ++hi)
+    for (std::uint32_t hi = 0; hi < n_halfedges_; ++hi)
     {
         if (edel_[hi >> 1])
             continue;
         const Halfedge h(hi);
         const Halfedge n = next(h);
-        if (!n.is_valid() || n.idx >= hto_.size() || edel_[n.idx >> 1])
+        if (!n.is_valid() || n.idx >= n_halfedges_ || edel_[n.idx >> 1])
             return fail("halfedge " + std::to_string(hi) + " has a bad next");
         if (prev(n) != h)
             return fail("halfedge " + std::to_string(hi) + ": prev(next) mismatch");
@@ -564,7 +604,7 @@ bool SurfaceMesh::is_valid(std::string* why) const
             return fail("halfedge " + std::to_string(hi) + " is a loop");
     }
     std::vector<unsigned> out_degree(vpos_.size(), 0);
-    for (std::uint32_t hi = 0; hi < hto_.size(); ++hi)
+    for (std::uint32_t hi = 0; hi < n_halfedges_; ++hi)
         if (!edel_[hi >> 1])
             ++out_degree[hto_[hi ^ 1u]];
     for (std::uint32_t vi = 0; vi < vpos_.size(); ++vi)
@@ -593,7 +633,7 @@ bool SurfaceMesh::is_valid(std::string* why) const
         if (std::adjacent_find(nbrs.begin(), nbrs.end()) != nbrs.end())
             return fail("vertex " + std::to_string(vi) + " has a duplicate edge");
     }
-    for (std::uint32_t fi = 0; fi < fhe_.size(); ++fi)
+    for (std::uint32_t fi = 0; fi < n_faces_; ++fi)
     {
         if (fdel_[fi])
             continue;

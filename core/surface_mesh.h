@@ -47,14 +47,14 @@ public:
     // ---- sizes ------------------------------------------------------------
     /// Sizes of the handle ranges, deleted elements included.
     std::size_t vertices_size() const { return vpos_.size(); }
-    std::size_t halfedges_size() const { return hto_.size(); }
-    std::size_t edges_size() const { return hto_.size() / 2; }
-    std::size_t faces_size() const { return fhe_.size(); }
+    std::size_t halfedges_size() const { return n_halfedges_; }
+    std::size_t edges_size() const { return n_halfedges_ / 2; }
+    std::size_t faces_size() const { return n_faces_; }
 
     /// Counts of live elements.
     std::size_t n_vertices() const { return vpos_.size() - deleted_vertices_; }
     std::size_t n_edges() const { return edges_size() - deleted_edges_; }
-    std::size_t n_faces() const { return fhe_.size() - deleted_faces_; }
+    std::size_t n_faces() const { return n_faces_ - deleted_faces_; }
 
     // ---- construction -----------------------------------------------------
     void reserve(std::size_t vertices, std::size_t edges, std::size_t faces);
@@ -200,9 +200,16 @@ private:
 
     std::vector<Eigen::Vector3f> vpos_;
     std::vector<std::uint32_t> vhe_;
+    // Halfedge, edge and face arrays hold at least n_halfedges_ (n_halfedges_ / 2,
+    // n_faces_) elements and grow a chunk at a time (grow_halfedges,
+    // grow_faces), so that a new edge is a few stores rather than eleven
+    // push_backs: vertex splits are the reader's hottest operation.
     std::vector<std::uint32_t> hto_, hnext_, hprev_, hface_;
     std::vector<std::uint32_t> fhe_;
     std::vector<std::uint8_t> vdel_, edel_, fdel_;
+    std::uint32_t n_halfedges_ = 0, n_faces_ = 0;
+    void grow_halfedges();
+    void grow_faces();
     std::size_t deleted_vertices_ = 0, deleted_edges_ = 0, deleted_faces_ = 0;
     bool has_boundary_ = false; // set by build_surface_mesh; holes close, but never open
 
