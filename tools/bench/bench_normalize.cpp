@@ -43,7 +43,6 @@ long g_peak_after_normalize = -1;
 
 void bench(const std::string& name, const IndexedMesh& in, int repeat)
 {
-    const EdgeLengthStats s0 = edge_length_stats(in);
     const NormalizeOptions o = relative_normalize_options(in, 2.0, 0.001);
     std::vector<double> times;
     IndexedMesh out;
@@ -59,7 +58,10 @@ void bench(const std::string& name, const IndexedMesh& in, int repeat)
     g_peak_after_normalize = peak_rss_kib();
     std::sort(times.begin(), times.end());
     const double t = times[times.size() / 2];
-    const EdgeLengthStats s1 = edge_length_stats(out);
+    // The input's statistics after the peak is read: a second edge list
+    // before normalize left about 10 MB of the allocator's heap resident
+    // on the 1M-triangle mesh, which the peak then counted.
+    const EdgeLengthStats s0 = edge_length_stats(in), s1 = edge_length_stats(out);
     const HausdorffResult h = hausdorff(out, in);
     std::printf("%-28s %9zu %9zu %8.3f %10.0f %10.4g %+7.1f%% %10.4g %6.3f %6.3f %9.3f%% %9.3f%%\n", name.c_str(),
                 in.n_faces(), out.n_faces(), t, in.n_faces() / t, s1.median,
