@@ -329,19 +329,23 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     // the boundary gap) up to hl (or the boundary gap), exclusive.
     const Halfedge start = vr.is_valid() ? cw_rotated(hr) : hb;
     const Halfedge stop = vl.is_valid() ? hl : hb;
-    thread_local std::vector<Halfedge> moving;
-    moving.clear();
-    if (!start.is_valid() || !stop.is_valid())
+    if (!start.is_valid() || !stop.is_valid() || from_vertex(start) != v1 || from_vertex(stop) != v1)
         throw InvalidArgument("vertex_split: a wing is not a neighbour of the kept vertex");
+    // Both leave v1, so the clockwise walk from start meets stop within v1's
+    // valence. The walk re-points the halfedges it passes at v0 (whose
+    // number is known before it exists): one loop, not a list and a second.
+    const bool reusing = reuse.is_valid() && reuse.idx < vpos_.size() && vdel_[reuse.idx];
+    const std::uint32_t v0_idx = reusing ? reuse.idx : std::uint32_t(vpos_.size());
+    std::size_t moved = 0;
     for (Halfedge h = start; h != stop; h = cw_rotated(h))
     {
-        moving.push_back(h);
-        if (moving.size() > halfedges_size())
+        hto_[opposite(h).idx] = v0_idx;
+        if (++moved > halfedges_size()) // only a corrupt mesh gets here
             throw InvalidArgument("vertex_split: the wings do not bound a fan of the kept vertex");
     }
 
     Vertex v0;
-    if (reuse.is_valid() && reuse.idx < vpos_.size() && vdel_[reuse.idx])
+    if (reusing)
     {
         v0 = reuse;
         vdel_[v0.idx] = 0;
@@ -352,8 +356,6 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     {
         v0 = add_vertex(p0);
     }
-    for (const Halfedge h : moving)
-        hto_[opposite(h).idx] = v0.idx;
     const Halfedge e0 = new_edge(v0, v1); // v0->v1
     Halfedge a_left;
 
@@ -367,8 +369,11 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         set_next(prev(hl), a);
         set_next(a, next(hl));
         hface_[a.idx] = fl.idx;
-        if (fl.is_valid() && halfedge(fl) == hl) // fl is a hole when v1-vl is a boundary edge
-            fhe_[fl.idx] = a.idx;
+        if (fl.is_valid()) // fl is a hole when v1-vl is a boundary edge
+        {
+            std::uint32_t& first = fhe_[fl.idx]; // a select: which halfedge a face names is a coin toss
+            first = first == hl.idx ? a.idx : first;
+        }
         const Face f = new_face();
         set_next(e0, hl);
         set_next(hl, opposite(a));
@@ -392,8 +397,11 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         set_next(prev(ohr), b);
         set_next(b, next(ohr));
         hface_[b.idx] = fr.idx;
-        if (fr.is_valid() && halfedge(fr) == ohr)
-            fhe_[fr.idx] = b.idx;
+        if (fr.is_valid())
+        {
+            std::uint32_t& first = fhe_[fr.idx];
+            first = first == ohr.idx ? b.idx : first;
+        }
         const Face f = new_face();
         const Halfedge oe0 = opposite(e0);
         set_next(oe0, opposite(b));
@@ -408,7 +416,7 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         // that now leaves v0: the first moved one, or, when v0 was a corner
         // with no other neighbour, the new edge v0->vl.
         const Halfedge oe0 = opposite(e0);
-        const Halfedge after = moving.empty() ? a_left : hb;
+        const Halfedge after = moved == 0 ? a_left : hb;
         set_next(prev(after), oe0);
         set_next(oe0, after);
     }

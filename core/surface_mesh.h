@@ -155,7 +155,8 @@ public:
     /// towards them (invalid: that side is a boundary), which saves the two
     /// searches when the caller walked kept's ring already.
     /// \pre to_left, to_right leave kept; at least one is valid.
-    /// \throws InvalidArgument when they do not bound a fan of kept.
+    /// \throws InvalidArgument, before any change, when a valid one does not
+    ///         leave kept.
     Vertex vertex_split(Vertex kept, Halfedge to_left, Halfedge to_right, const Eigen::Vector3f& position,
                         Vertex reuse = Vertex());
 

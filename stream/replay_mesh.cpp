@@ -180,7 +180,7 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     std::size_t n = 0, start = 0, cap = ring_.size();
     Halfedge* hs = ring_.data();
     std::uint32_t* ids = ring_ids_.data();
-    std::uint32_t smallest = Vertex::invalid_index;
+    std::uint64_t smallest_at = ~std::uint64_t(0);
     // Quantized: the ring's coordinate sums and Newell's normal are gathered
     // on the way, while the walk waits on its next halfedge (fan_plane and
     // predict_new read them).
@@ -202,11 +202,9 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
             ids = ring_ids_.data();
         }
         const std::uint32_t w = mesh_.to_vertex(h).idx;
-        if (w < smallest)
-        {
-            smallest = w;
-            start = n;
-        }
+        // The start as the minimum of (number, place): a select, where a
+        // branch on the comparison is mispredicted about twice per ring.
+        smallest_at = std::min(smallest_at, (std::uint64_t(w) << 32) | n);
         hs[n] = h;
         ids[n] = w;
         ++n;
@@ -226,6 +224,7 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     } while (h != h0);
     ring_n_ = n;
     ring_off_ = 0;
+    start = std::size_t(smallest_at & 0xffffffffu);
     const bool boundary = mesh_.is_boundary(v);
     if (sums)
     {
@@ -257,8 +256,11 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
         hs = ring_.data();
         ids = ring_ids_.data();
     }
-    std::copy(hs, hs + start, hs + n);
-    std::copy(ids, ids + start, ids + n);
+    for (std::size_t i = 0; i < start; ++i) // a few entries: a loop, not a call to memmove
+    {
+        hs[n + i] = hs[i];
+        ids[n + i] = ids[i];
+    }
     ring_off_ = start;
     return {hs + start, n};
 }
