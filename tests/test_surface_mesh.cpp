@@ -296,4 +296,31 @@ TEST_SUITE("mesh")
             CHECK(test::canonical(m.to_indexed()) == original);
         }
     }
+
+    TEST_CASE("vertex_split refuses wings that do not leave the kept vertex, before any change")
+    {
+        SurfaceMesh m = build_surface_mesh(grid(4, 4));
+        const Vertex v(12); // the grid's centre: interior, valence 6
+        REQUIRE(!m.is_boundary(v));
+        const Halfedge out = m.halfedge(v), other = m.cw_rotated(m.cw_rotated(m.cw_rotated(out)));
+        REQUIRE(m.from_vertex(other) == v);
+        const auto before = test::canonical(m.to_indexed());
+        const std::size_t vertices = m.vertices_size(), halfedges = m.halfedges_size();
+        const Eigen::Vector3f p(2.1f, 2.1f, 0.0f);
+        // Towards v instead of away from it, on either side; and a halfedge
+        // of another vertex's fan.
+        CHECK_THROWS_AS(m.vertex_split(v, SurfaceMesh::opposite(out), other, p), InvalidArgument);
+        CHECK_THROWS_AS(m.vertex_split(v, out, SurfaceMesh::opposite(other), p), InvalidArgument);
+        CHECK_THROWS_AS(m.vertex_split(v, out, m.next(other), p), InvalidArgument);
+        std::string why;
+        CHECK_MESSAGE(m.is_valid(&why), why);
+        CHECK(m.vertices_size() == vertices);
+        CHECK(m.halfedges_size() == halfedges);
+        CHECK(test::canonical(m.to_indexed()) == before);
+        // The same wings the right way round split v.
+        const Vertex nv = m.vertex_split(v, out, other, p);
+        CHECK(m.is_valid(&why));
+        CHECK(m.find_halfedge(nv, v).is_valid());
+        CHECK(m.n_faces() == before.size() + 2);
+    }
 }
