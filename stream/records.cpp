@@ -386,14 +386,14 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     if (rank > std::int64_t(Vertex::invalid_index) - 1)
         return why = "bad vertex rank", false;
     f.rank = std::uint64_t(rank);
-    // position_bucket_section(), unrolled: a branch on k in the loop is a
-    // misprediction per position.
-    const unsigned along = quantized_ ? unsigned(kSecAlongNormal) : ~0u;
+    // Unrolled (a branch on k in a loop is a misprediction per position):
+    // only the third bucket's section can differ (position_bucket_section).
     auto residuals = [&](unsigned section, std::uint64_t* out) {
         ByteCursor& own = sec_[section];
+        ByteCursor& third = sec_[position_bucket_section(section, 2, quantized_)];
         out[0] = get_bucket(own, raw_, residual_bucket_);
         out[1] = get_bucket(own, raw_, residual_bucket_);
-        out[2] = get_bucket(along == ~0u ? own : sec_[along], raw_, residual_bucket_);
+        out[2] = get_bucket(third, raw_, residual_bucket_);
     };
     switch (f.type)
     {
