@@ -298,7 +298,11 @@ private:
 
         detail::ScheduleOptions so;
         so.tile_vertices = opt_.tile_vertices;
-        so.fold_moves = prediction_ == detail::SplitPrediction::per_split;
+        // Fold a relaxation move into the split that placed its vertex, with
+        // either kind of split prediction: it saves the move's type and first
+        // vertex (paper's placement, 14-bit levels alone: cylinder -3.2%,
+        // fandisk -0.7%; other shared meshes have no such moves).
+        so.fold_moves = true;
         const std::vector<std::uint32_t> tiles = cell_tiles();
         so.tiles = tiles;
         std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, so);
