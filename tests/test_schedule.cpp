@@ -1,11 +1,15 @@
 // The writer's record order inside a level span (stream/schedule.h): every
 // wave (a group, tile by tile) holds records that commute, so applying a
-// wave's records in any order reaches the same state as the log order.
+// wave's records in any order reaches the same state as the log order; and a
+// vertex split that takes over its vertex's next move reaches it too.
 
 #include "core/hierarchy/hierarchy.h"
 #include "core/surface_mesh.h"
 #include "stream/schedule.h"
+#include "core/io/mesh_io.h"
+#include "core/repair.h"
 #include "tests/mesh_compare.h"
+#include "tests/test_data.h"
 #include "tools/generators/generators.h"
 
 #include <doctest/doctest.h>
@@ -183,5 +187,70 @@ TEST_SUITE("stream")
         }
         // And so do collapses of vertices with a common neighbour.
         CHECK(sharing_collapses > 0);
+    }
+
+    TEST_CASE("a vertex split that takes over its vertex's next move reaches the span's state, either placement")
+    {
+        // ScheduleOptions::fold_moves: the move is dropped and the split
+        // writes the moved position. fandisk's hierarchies have such moves
+        // with the paper's placement as well as with half-edge collapses.
+        IndexedMesh input = read_mesh(test::samples_dir() / "fandisk.off");
+        repair(input);
+        for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
+        {
+            CAPTURE(int(placement));
+            HierarchyOptions o = relative_hierarchy_options(input, 0.001, 4);
+            o.measure_hausdorff = false;
+            o.normalize.collapse.placement = placement;
+            const Hierarchy h = build_hierarchy(input, o);
+            const auto& recs = h.log.records();
+            SurfaceMesh run = build_surface_mesh(h.input);
+            const std::size_t coarsest = h.levels.size() - 1;
+            h.log.apply(run, 0, h.levels[coarsest].op_end);
+            std::size_t folded = 0, moves_kept = 0, moves_unfolded = 0;
+            for (std::size_t t = 1; t <= h.levels.size(); ++t)
+            {
+                CAPTURE(t);
+                const bool to_input = t == h.levels.size();
+                const std::size_t stop = to_input ? 0 : h.levels[coarsest - t].op_end;
+                const std::size_t from = h.levels[coarsest - t + 1].op_end;
+                SurfaceMesh plain_run = run;
+                const auto plain = stream::detail::schedule_span(h.log, stop, from, plain_run, {});
+                SurfaceMesh m = run;
+                stream::detail::ScheduleOptions so;
+                so.fold_moves = true;
+                const auto order = stream::detail::schedule_span(h.log, stop, from, run, so);
+                check_same_state(plain_run, run);
+                for (const auto& s : order)
+                {
+                    const OpRecord& r = recs[s.log_index];
+                    REQUIRE_NOTHROW(h.log.revert(m, s.log_index, s.log_index + 1));
+                    moves_kept += r.kind == OpKind::move;
+                    if (s.kept_move == stream::detail::kNoMove && s.new_move == stream::detail::kNoMove)
+                        continue;
+                    // Only a stream vertex split (a log collapse of r.v into r.a) takes over
+                    // moves, each of its own vertex and earlier in the log (later in the stream).
+                    REQUIRE(r.kind == OpKind::collapse);
+                    for (const std::size_t mi : {s.kept_move, s.new_move})
+                    {
+                        if (mi == stream::detail::kNoMove)
+                            continue;
+                        REQUIRE(recs[mi].kind == OpKind::move);
+                        CHECK((recs[mi].v == (mi == s.kept_move ? r.a : r.v)));
+                        CHECK(mi < s.log_index);
+                        m.set_position(recs[mi].v, recs[mi].p[0]); // where undoing the move puts it
+                        ++folded;
+                    }
+                }
+                for (const auto& s : plain)
+                    moves_unfolded += recs[s.log_index].kind == OpKind::move;
+                // The state at the end of the span is the same without the dropped moves.
+                check_same_state(m, run);
+            }
+            MESSAGE("fandisk, placement " << int(placement) << ": " << folded << " moves folded into splits, "
+                                           << moves_kept << " stored (" << moves_unfolded << " without folding)");
+            CHECK(folded > 0);
+            CHECK(moves_kept + folded == moves_unfolded);
+        }
     }
 }
