@@ -131,6 +131,24 @@ SpanCheck check_span(const Hierarchy& h, std::size_t stop, std::size_t from, Sur
     return out;
 }
 
+// Calls span(t, stop, from) for every span of h in the writer's order (coarse
+// to fine, then level 0 back to the input: log records [stop, from) undone),
+// with `run` at the state the span starts from; span leaves it at the next.
+template <class F> void for_each_span(const Hierarchy& h, SurfaceMesh& run, F&& span)
+{
+    run = build_surface_mesh(h.input);
+    const std::size_t coarsest = h.levels.size() - 1;
+    h.log.apply(run, 0, h.levels[coarsest].op_end);
+    for (std::size_t t = 1; t <= h.levels.size(); ++t)
+    {
+        const bool to_input = t == h.levels.size();
+        const std::size_t stop = to_input ? 0 : h.levels[coarsest - t].op_end;
+        const std::size_t from = h.levels[coarsest - t + 1].op_end;
+        CAPTURE(t);
+        span(t, stop, from);
+    }
+}
+
 } // namespace
 
 TEST_SUITE("stream")
@@ -160,17 +178,9 @@ TEST_SUITE("stream")
             {
                 CAPTURE(tile);
                 std::mt19937_64 rng(7);
-                SurfaceMesh run = build_surface_mesh(h.input);
-                const std::size_t coarsest = h.levels.size() - 1;
-                h.log.apply(run, 0, h.levels[coarsest].op_end);
+                SurfaceMesh run;
                 std::size_t sharing = 0;
-                // Coarse to fine, then level 0 back to the input, as the writer goes.
-                for (std::size_t t = 1; t <= h.levels.size(); ++t)
-                {
-                    const bool to_input = t == h.levels.size();
-                    const std::size_t stop = to_input ? 0 : h.levels[coarsest - t].op_end;
-                    const std::size_t from = h.levels[coarsest - t + 1].op_end;
-                    CAPTURE(t);
+                for_each_span(h, run, [&](std::size_t t, std::size_t stop, std::size_t from) {
                     const SpanCheck c = check_span(h, stop, from, run, tile, rng);
                     MESSAGE("span " << t << ", tiles of " << tile << ": " << c.records << " records in " << c.groups
                                     << " groups, " << c.splits << " vertex splits (" << c.sharing_splits
@@ -179,7 +189,7 @@ TEST_SUITE("stream")
                     CHECK(c.groups < c.records);
                     sharing += c.sharing_splits;
                     sharing_collapses += c.sharing_collapses;
-                }
+                });
                 // The ring-write rule is exercised: splits whose new vertices
                 // share a neighbour do land in one wave.
                 CHECK(sharing > 0);
@@ -204,16 +214,9 @@ TEST_SUITE("stream")
             o.normalize.collapse.placement = placement;
             const Hierarchy h = build_hierarchy(input, o);
             const auto& recs = h.log.records();
-            SurfaceMesh run = build_surface_mesh(h.input);
-            const std::size_t coarsest = h.levels.size() - 1;
-            h.log.apply(run, 0, h.levels[coarsest].op_end);
+            SurfaceMesh run;
             std::size_t folded = 0, moves_kept = 0, moves_unfolded = 0;
-            for (std::size_t t = 1; t <= h.levels.size(); ++t)
-            {
-                CAPTURE(t);
-                const bool to_input = t == h.levels.size();
-                const std::size_t stop = to_input ? 0 : h.levels[coarsest - t].op_end;
-                const std::size_t from = h.levels[coarsest - t + 1].op_end;
+            for_each_span(h, run, [&](std::size_t, std::size_t stop, std::size_t from) {
                 SurfaceMesh plain_run = run;
                 const auto plain = stream::detail::schedule_span(h.log, stop, from, plain_run, {});
                 SurfaceMesh m = run;
@@ -246,7 +249,7 @@ TEST_SUITE("stream")
                     moves_unfolded += recs[s.log_index].kind == OpKind::move;
                 // The state at the end of the span is the same without the dropped moves.
                 check_same_state(m, run);
-            }
+            });
             MESSAGE("fandisk, placement " << int(placement) << ": " << folded << " moves folded into splits, "
                                            << moves_kept << " stored (" << moves_unfolded << " without folding)");
             CHECK(folded > 0);
