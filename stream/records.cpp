@@ -34,12 +34,11 @@ constexpr unsigned kIndexBits = 21;
 constexpr std::uint64_t kIndexMask = (std::uint64_t(1) << kIndexBits) - 1;
 constexpr std::uint64_t kTaken = ~std::uint64_t(0);
 
-// The ring's keys (WingsByDistance::keys_) into `keys` when given, and
-// their minimum.
-std::uint64_t distance_keys(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t* keys)
+// Calls each(key) for the keys of the ring's entries (WingsByDistance::keys_), in ring order.
+template <class Each>
+void for_each_distance_key(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, Each&& each)
 {
     const std::size_t n = ring.size();
-    std::uint64_t least = ~std::uint64_t(0);
     if (m.quantized())
     {
         // Squared grid distances are below 3 * 4^bits: those of grids finer
@@ -52,13 +51,9 @@ std::uint64_t distance_keys(const ReplayMesh& m, Vertex kept, std::span<const Ha
             const auto& g = m.grid_point(Vertex(ids[i]));
             const std::int64_t x = std::int64_t(g[0]) - c[0], y = std::int64_t(g[1]) - c[1],
                                z = std::int64_t(g[2]) - c[2];
-            const std::uint64_t key =
-                ((std::uint64_t(x * x) + std::uint64_t(y * y) + std::uint64_t(z * z)) >> shift << kIndexBits) | i;
-            if (keys)
-                keys[i] = key;
-            least = std::min(least, key);
+            each(((std::uint64_t(x * x) + std::uint64_t(y * y) + std::uint64_t(z * z)) >> shift << kIndexBits) | i);
         }
-        return least;
+        return;
     }
     // The bits of a non-negative float order as the float does.
     const Eigen::Vector3f& c = m.mesh().position(kept);
@@ -71,12 +66,8 @@ std::uint64_t distance_keys(const ReplayMesh& m, Vertex kept, std::span<const Ha
             const double x = double(p[k]) - double(c[k]);
             d += x * x;
         }
-        const std::uint64_t key = (std::uint64_t(std::bit_cast<std::uint32_t>(float(d))) << kIndexBits) | i;
-        if (keys)
-            keys[i] = key;
-        least = std::min(least, key);
+        each((std::uint64_t(std::bit_cast<std::uint32_t>(float(d))) << kIndexBits) | i);
     }
-    return least;
 }
 
 } // namespace
@@ -92,15 +83,51 @@ bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Hal
         scratch_.resize(n);
     }
     n_ = int(n);
-    distance_keys(m, kept, ring, keys_.data());
+    std::uint64_t* keys = keys_.data();
+    for_each_distance_key(m, kept, ring, [&](std::uint64_t key) { *keys++ = key; });
     return true;
 }
 
-int WingsByDistance::nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
+namespace {
+
+// The ring index of the key of rank R, in one pass: the R + 1 smallest keys
+// so far, in order, each key passing down the list as a branchless
+// insertion (keys are distinct: their low bits are the index).
+template <std::size_t R> int key_of_rank(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
 {
-    if (ring.empty() || ring.size() > kIndexMask)
+    std::uint64_t least[R + 1];
+    std::fill(least, least + R + 1, kTaken);
+    for_each_distance_key(m, kept, ring, [&](std::uint64_t key) {
+        for (std::size_t j = 0; j <= R; ++j) // unrolled: R is a constant
+        {
+            const std::uint64_t held = least[j];
+            const bool less = key < held; // selects, not branches: the order is a coin toss
+            least[j] = less ? key : held;
+            key = less ? held : key;
+        }
+    });
+    return int(least[R] & kIndexMask);
+}
+
+} // namespace
+
+int WingsByDistance::nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t rank)
+{
+    if (ring.empty() || ring.size() > kIndexMask || rank >= ring.size())
         return -1;
-    return int(distance_keys(m, kept, ring, nullptr) & kIndexMask);
+    switch (rank)
+    {
+    case 0:
+        return key_of_rank<0>(m, kept, ring);
+    case 1:
+        return key_of_rank<1>(m, kept, ring);
+    case 2:
+        return key_of_rank<2>(m, kept, ring);
+    case 3:
+        return key_of_rank<3>(m, kept, ring);
+    default:
+        return -1;
+    }
 }
 
 std::uint64_t WingsByDistance::rank_of(int i) const
@@ -111,47 +138,13 @@ std::uint64_t WingsByDistance::rank_of(int i) const
     return r;
 }
 
-namespace {
-
-// The smallest of n keys, in two chains (a minimum's dependency chain is
-// most of what the left wing costs).
-std::uint64_t smallest(const std::uint64_t* ks, int n)
-{
-    std::uint64_t a = kTaken, b = kTaken;
-    int j = 0;
-    for (; j + 1 < n; j += 2)
-    {
-        a = std::min(a, ks[j]);
-        b = std::min(b, ks[j + 1]);
-    }
-    if (j < n)
-        a = std::min(a, ks[j]);
-    return std::min(a, b);
-}
-
-} // namespace
-
 int WingsByDistance::at_rank(std::uint64_t rank)
 {
     const int n = n_;
     if (rank >= std::uint64_t(n))
         return -1;
-    // Keys are distinct (their low bits are the index), so a minimum needs no
-    // branch on them; rank 0 is the usual left wing.
-    if (rank == 0)
-        return int(smallest(keys_.data(), n) & kIndexMask);
     std::uint64_t* ks = scratch_.data();
     std::copy(keys_.data(), keys_.data() + n, ks);
-    if (rank < 4)
-    {
-        for (std::uint64_t r = 0;; ++r)
-        {
-            const std::uint64_t best = smallest(ks, n);
-            if (r == rank)
-                return int(best & kIndexMask);
-            ks[best & kIndexMask] = kTaken;
-        }
-    }
     std::nth_element(ks, ks + rank, ks + n);
     return int(ks[rank] & kIndexMask);
 }
@@ -475,8 +468,9 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         if (interior && f.mode == KeptVertex::mirrored)
         {
             // The left wing's rank by distance (WingsByDistance).
-            il = f.code[0] == 0 ? wings_.nearest(m, v, ring) // the usual case, in one pass
-                                : wings_.load(m, v, ring) ? wings_.at_rank(f.code[0]) : -1;
+            il = f.code[0] < WingsByDistance::kFewRanks ? WingsByDistance::nearest(m, v, ring, f.code[0]) // one pass
+                 : wings_.load(m, v, ring)                  ? wings_.at_rank(f.code[0])
+                                                            : -1;
             if (il < 0)
                 return why = "vertex split: bad left wing", false;
         }

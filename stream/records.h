@@ -34,8 +34,12 @@ public:
     std::uint64_t rank_of(int ring_index) const;
     /// The ring index of that rank (after load()); -1 when out of range.
     int at_rank(std::uint64_t rank);
-    /// at_rank(0) without load(); -1 for an empty ring or one of 2^21 or more.
-    static int nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring);
+    /// Ranks below this are found by nearest(), in one pass.
+    static constexpr std::uint64_t kFewRanks = 4;
+    /// at_rank(rank) without load(), in one pass over ring(k), for rank <
+    /// kFewRanks; -1 when the rank is not below kFewRanks and the ring's size,
+    /// or the ring has 2^21 entries or more.
+    static int nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t rank = 0);
 
 private:
     /// Per ring index i: distance key << 21 | i, so that keys are distinct

@@ -336,7 +336,8 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
                 ring_sum += grid_[ids[ir]][k];
             r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
         }
-        r.p = quant_.to_position(r.q);
+        // Grid only: residuals and decoded positions follow from r.q, so the
+        // prediction's float position is never read.
         return r;
     }
     // Lossless: sums in ring order (floating point addition is not associative).
@@ -449,19 +450,29 @@ bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t 
 {
     if (plane.axis < 0)
         return position_from_residuals(quant_, predicted, in, out);
-    int order[3];
-    stored_order(plane, order);
-    std::uint64_t xyz[3];
-    for (int i = 0; i < 3; ++i)
-        xyz[order[i]] = in[i];
-    // The two other coordinates first; position_from_residuals checks them.
-    GridPoint at = predicted.q;
+    // residuals() inverted, written out for the two other coordinates (u, w,
+    // increasing: stored_order) and the axis z: the hot path of decoding a
+    // vertex split, twice per split.
+    const int z = plane.axis, u = z == 0 ? 1 : 0, w = z == 2 ? 1 : 2;
+    const std::int64_t hi = quant_.max_coordinate();
+    const std::int64_t qu = predicted.q[u] + unzigzag(in[0]), qw = predicted.q[w] + unzigzag(in[1]);
+    if (qu < 0 || qu > hi || qw < 0 || qw > hi)
+        return false;
+    // plane_height() at (qu, qw), the same operations in the same order.
+    double h = double(anchor.q[z]);
+    h -= plane.slope[u] * double(qu - anchor.q[u]);
+    h -= plane.slope[w] * double(qw - anchor.q[w]);
+    const double r = h + 0.5;
+    const std::int64_t height = !(r >= 0.0) ? 0 : r >= double(hi) ? hi : std::int64_t(r);
+    const std::int64_t qz = height + unzigzag(in[2]);
+    if (qz < 0 || qz > hi)
+        return false;
+    out.q[u] = qu;
+    out.q[w] = qw;
+    out.q[z] = qz;
     for (int k = 0; k < 3; ++k)
-        if (k != plane.axis)
-            at[k] += unzigzag(xyz[k]);
-    VertexPos on_plane = predicted;
-    on_plane.q[plane.axis] = plane_height(plane, anchor.q, at, quant_.max_coordinate());
-    return position_from_residuals(quant_, on_plane, xyz, out);
+        out.p[k] = float(quant_.origin[k] + double(out.q[k]) * quant_.step);
+    return true;
 }
 
 VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
@@ -496,8 +507,7 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
             if (k != z)
                 r.q[k] += floor_to_int(plane.slope[k] * shift + 0.5);
     }
-    r.p = quant_.to_position(r.q);
-    return r;
+    return r; // grid only, as predict_new()'s
 }
 
 Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, const VertexPos& kept_pos,

@@ -174,6 +174,8 @@ public:
     /// c off the chord's midpoint along the surface normal, by about the
     /// amount the new vertex lies off c's tangent plane. Measured best
     /// (stream_anatomy, FORMAT.md).
+    /// In a quantized stream both predictions hold grid coordinates only
+    /// (`p` is zero): residuals and decoded positions follow from `q`.
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
                            bool interior_edge) const;
 

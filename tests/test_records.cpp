@@ -99,6 +99,9 @@ TEST_SUITE("stream")
                     const int i = std::get<1>(want[r]);
                     REQUIRE(w.rank_of(i) == r);
                     REQUIRE(w.at_rank(r) == i);
+                    // The reader's one-pass search for the usual ranks.
+                    REQUIRE(WingsByDistance::nearest(m, Vertex(v), ring, r) ==
+                            (r < WingsByDistance::kFewRanks ? i : -1));
                 }
                 CHECK(w.at_rank(ring.size()) == -1);
                 CHECK(WingsByDistance::nearest(m, Vertex(v), ring) == std::get<1>(want[0]));
@@ -115,7 +118,10 @@ TEST_SUITE("stream")
         WingsByDistance w;
         REQUIRE(w.load(flat, Vertex(0), ring));
         for (std::size_t r = 0; r < ring.size(); ++r)
+        {
             CHECK(w.at_rank(r) == int(r));
+            CHECK(WingsByDistance::nearest(flat, Vertex(0), ring, r) == int(r));
+        }
     }
 
     TEST_CASE("a mirrored split is coded with its nearer wing on the left, swapped if need be, and decodes to the "
