@@ -43,6 +43,12 @@ void newell_edge(std::uint64_t normal[3], const std::array<std::int32_t, 3>& p, 
     normal[2] += std::uint64_t((std::int64_t(p[0]) - q[0]) * (std::int64_t(p[1]) + q[1]));
 }
 
+// Entries ring() copies to rotate a ring to its start (rings are rarely longer).
+constexpr std::size_t kRotateCopy = 16;
+
+// The two axes other than each axis, in increasing order.
+constexpr int kOtherAxes[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+
 // std::floor, as an integer, inline (baseline x86-64 has no rounding
 // instruction, so std::floor is a library call). \pre |x| < 2^62.
 std::int64_t floor_to_int(double x)
@@ -256,11 +262,23 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
         hs = ring_.data();
         ids = ring_ids_.data();
     }
-    for (std::size_t i = 0; i < start; ++i) // a few entries: a loop, not a call to memmove
+    if (start <= kRotateCopy && n + kRotateCopy <= cap)
     {
-        hs[n + i] = hs[i];
-        ids[n + i] = ids[i];
+        // A fixed number of entries, more than needed: a few vector moves
+        // instead of a loop whose trip count (start) varies ring by ring.
+        Halfedge h_copy[kRotateCopy];
+        std::uint32_t id_copy[kRotateCopy];
+        std::memcpy(h_copy, hs, sizeof h_copy);
+        std::memcpy(id_copy, ids, sizeof id_copy);
+        std::memcpy(hs + n, h_copy, sizeof h_copy);
+        std::memcpy(ids + n, id_copy, sizeof id_copy);
     }
+    else
+        for (std::size_t i = 0; i < start; ++i)
+        {
+            hs[n + i] = hs[i];
+            ids[n + i] = ids[i];
+        }
     ring_off_ = start;
     return {hs + start, n};
 }
@@ -389,15 +407,16 @@ FanPlane ReplayMesh::fan_plane() const
         nk[k] = std::int64_t(normal[k]);
         magnitude[k] = nk[k] < 0 ? 0 - normal[k] : normal[k];
     }
-    int axis = 0;
-    for (int k = 1; k < 3; ++k)
-        if (magnitude[k] > magnitude[axis])
-            axis = k;
+    // The largest magnitude, the first on ties, by selects (the axis varies
+    // from fan to fan, so branches on it are mispredicted).
+    int axis = magnitude[1] > magnitude[0] ? 1 : 0;
+    axis = magnitude[2] > magnitude[axis] ? 2 : axis;
     if (magnitude[axis] == 0)
         return plane;
     plane.axis = axis;
-    for (int k = 0; k < 3; ++k)
-        plane.slope[k] = k == axis ? 0.0 : double(nk[k]) / double(nk[axis]);
+    const int u = kOtherAxes[axis][0], w = kOtherAxes[axis][1];
+    plane.slope[u] = double(nk[u]) / double(nk[axis]);
+    plane.slope[w] = double(nk[w]) / double(nk[axis]);
     return plane;
 }
 
@@ -453,7 +472,7 @@ bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t 
     // residuals() inverted, written out for the two other coordinates (u, w,
     // increasing: stored_order) and the axis z: the hot path of decoding a
     // vertex split, twice per split.
-    const int z = plane.axis, u = z == 0 ? 1 : 0, w = z == 2 ? 1 : 2;
+    const int z = plane.axis, u = kOtherAxes[z][0], w = kOtherAxes[z][1];
     const std::int64_t hi = quant_.max_coordinate();
     const std::int64_t qu = predicted.q[u] + unzigzag(in[0]), qw = predicted.q[w] + unzigzag(in[1]);
     if (qu < 0 || qu > hi || qw < 0 || qw > hi)
@@ -496,16 +515,14 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
         // against the plane (residuals()), so only the other two shift.
         const int z = plane.axis;
         double h = double(new_pos.q[z] - c.q[z]), m2 = 1.0;
-        for (int k = 0; k < 3; ++k)
-            if (k != z)
-            {
-                h += plane.slope[k] * double(new_pos.q[k] - c.q[k]);
-                m2 += plane.slope[k] * plane.slope[k];
-            }
+        for (const int k : kOtherAxes[z]) // increasing
+        {
+            h += plane.slope[k] * double(new_pos.q[k] - c.q[k]);
+            m2 += plane.slope[k] * plane.slope[k];
+        }
         const double shift = 1.5 * h / m2; // 3/4 of twice the offset, per unit of m
-        for (int k = 0; k < 3; ++k)
-            if (k != z)
-                r.q[k] += floor_to_int(plane.slope[k] * shift + 0.5);
+        for (const int k : kOtherAxes[z])
+            r.q[k] += floor_to_int(plane.slope[k] * shift + 0.5);
     }
     return r; // grid only, as predict_new()'s
 }
