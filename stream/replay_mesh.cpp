@@ -144,10 +144,16 @@ void ReplayMesh::set(Vertex v, const VertexPos& p)
     mesh_.set_position(v, p.p);
     if (quant_.enabled())
     {
-        if (v.idx >= grid_.size())
+        const std::array<std::int32_t, 3> g = {std::int32_t(p.q[0]), std::int32_t(p.q[1]), std::int32_t(p.q[2])};
+        if (v.idx < grid_.size())
+            grid_[v.idx] = g;
+        else if (v.idx == grid_.size())
+            grid_.push_back(g); // a split's new vertex: inline, within reserve()
+        else
+        {
             grid_.resize(v.idx + 1);
-        for (int k = 0; k < 3; ++k)
-            grid_[v.idx][k] = std::int32_t(p.q[k]);
+            grid_[v.idx] = g;
+        }
     }
 }
 
@@ -332,13 +338,18 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
             go[2] += g[2];
         }
         const double inv_go = count ? 1.0 / count : 0.0, inv_stay = stay ? 1.0 / stay : 0.0;
+        std::int64_t wings[3] = {0, 0, 0};
+        for (const int w : {il, ir})
+            if (w >= 0)
+            {
+                const auto& g = grid_[ids[w]];
+                wings[0] += g[0];
+                wings[1] += g[1];
+                wings[2] += g[2];
+            }
         for (int k = 0; k < 3; ++k)
         {
-            std::int64_t rest = all[k] - go[k];
-            if (il >= 0)
-                rest -= grid_[ids[il]][k];
-            if (ir >= 0)
-                rest -= grid_[ids[ir]][k];
+            const std::int64_t rest = all[k] - go[k] - wings[k];
             const double here = double(c.q[k]);
             const double m_stay = stay ? double(rest) * inv_stay : here;
             const double m_go = count ? double(go[k]) * inv_go : here;
@@ -347,11 +358,7 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
                 r.q[k] = c.q[k] + floor_to_int(factor * (m_go - m_stay));
                 continue;
             }
-            std::int64_t ring_sum = go[k] + c.q[k];
-            if (il >= 0)
-                ring_sum += grid_[ids[il]][k];
-            if (ir >= 0)
-                ring_sum += grid_[ids[ir]][k];
+            const std::int64_t ring_sum = go[k] + c.q[k] + wings[k];
             r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
         }
         // Grid only: residuals and decoded positions follow from r.q, so the
