@@ -539,8 +539,10 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
 {
     const Halfedge hl = il >= 0 ? ring_[ring_off_ + std::size_t(il)] : Halfedge();
     const Halfedge hr = ir >= 0 ? ring_[ring_off_ + std::size_t(ir)] : Halfedge();
+    // kept's position before the split, for undo (only with a journal).
     UndoEntry e{RecordType::vertex_split, kept.idx, 0, 0, 0, {}};
-    save(e, kept);
+    if (journal)
+        save(e, kept);
     // A vertex number freed by undoing this split is taken again.
     const Vertex reuse = next_id_ < mesh_.vertices_size() ? Vertex(next_id_) : Vertex();
     const Vertex nv = mesh_.vertex_split(kept, hl, hr, new_pos.p, reuse);
