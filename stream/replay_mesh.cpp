@@ -133,9 +133,15 @@ void ReplayMesh::reserve(std::size_t splits)
 VertexPos ReplayMesh::position(Vertex v) const
 {
     VertexPos r;
-    r.p = mesh_.position(v);
     if (quant_.enabled())
+    {
+        // From the grid point, which the caller reads anyway, rather than the
+        // mesh's float array: the same float, and one cache line fewer.
         r.q = GridPoint(grid_[v.idx][0], grid_[v.idx][1], grid_[v.idx][2]);
+        r.p = quant_.to_position(r.q);
+    }
+    else
+        r.p = mesh_.position(v);
     return r;
 }
 
