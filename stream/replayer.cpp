@@ -150,7 +150,7 @@ bool Replayer::open_block(std::size_t b, std::uint64_t record)
     return true;
 }
 
-bool Replayer::advance()
+bool Replayer::advance(std::uint64_t until)
 {
     // Most records continue the open block: skip the search for it.
     const bool in_open = open_ < blocks_.size() && decoder_at_ == position_ &&
@@ -161,18 +161,21 @@ bool Replayer::advance()
         available_ = position_;
         return false;
     }
+    // The records of this block up to `until`, in one loop.
+    const std::uint64_t block_end = blocks_[b].first_record + blocks_[b].records;
+    const std::uint64_t end = std::max(position_ + 1, std::min(until, block_end));
+    std::vector<detail::UndoEntry>* journal = options_.undo ? &journal_ : nullptr;
     std::string why;
-    if (!decoder_.apply(mesh_, options_.undo ? &journal_ : nullptr, why))
-    {
-        error_ = "block " + std::to_string(b) + ": record " + std::to_string(position_ - blocks_[b].first_record) +
-                 ": " + why;
-        available_ = position_;
-        open_ = std::size_t(-1);
-        return false;
-    }
-    ++position_;
-    ++decoder_at_;
-    if (decoder_at_ == blocks_[b].first_record + blocks_[b].records && !decoder_.consumed_exactly())
+    for (; position_ < end; ++position_, ++decoder_at_)
+        if (!decoder_.apply(mesh_, journal, why))
+        {
+            error_ = "block " + std::to_string(b) + ": record " + std::to_string(position_ - blocks_[b].first_record) +
+                     ": " + why;
+            available_ = position_;
+            open_ = std::size_t(-1);
+            return false;
+        }
+    if (decoder_at_ == block_end && !decoder_.consumed_exactly())
     {
         error_ = "block " + std::to_string(b) + ": trailing bytes after the records";
         available_ = position_;
@@ -208,7 +211,7 @@ bool Replayer::step_to(std::uint64_t record)
             reset_to_base();
     }
     while (position_ < record && position_ < available_)
-        if (!advance())
+        if (!advance(std::min(record, available_)))
             return false;
     if (position_ < record)
     {
@@ -264,7 +267,7 @@ std::uint64_t Replayer::seek_count(std::size_t n, Count count)
         throw InputError(name_, error_);
     std::uint64_t best = 0;
     std::size_t best_count = count(mesh_.mesh());
-    while (best_count < n && position_ < available_ && advance())
+    while (best_count < n && position_ < available_ && advance(position_ + 1))
     {
         const std::size_t c = count(mesh_.mesh());
         if (c > best_count)

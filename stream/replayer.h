@@ -80,7 +80,9 @@ public:
 private:
     bool index(std::string& why);
     void reset_to_base();
-    bool advance(); // applies record position_
+    /// Applies the records from position_ up to `until` (at least one) that
+    /// lie in position_'s block.
+    bool advance(std::uint64_t until);
     bool undo_one();
     template <class Count>
     std::uint64_t seek_count(std::size_t n, Count count);
