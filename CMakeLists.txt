@@ -21,6 +21,14 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_library(meshres_warnings INTERFACE)
 target_compile_options(meshres_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12's basic-block (SLP) vectorizer folds double(float(x)) on vector lanes
+# back to x: a collapse's position, rounded to float32, was then checked
+# unrounded, and a degenerate face got through (tests/test_geometry.cpp has
+# the four-line case). Loop vectorization is not affected. Measured: builds
+# 5-8% slower, replay unchanged. Our own targets only (PRIVATE everywhere).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(meshres_warnings INTERFACE -fno-tree-slp-vectorize)
+endif()
 if(MESHRES_SANITIZE)
   target_compile_options(meshres_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(meshres_warnings INTERFACE -fsanitize=address,undefined)

@@ -122,8 +122,49 @@ void check_bvh_against_brute(const IndexedMesh& m, const TriangleBvh& bvh, const
 
 } // namespace
 
+namespace {
+
+// A double rounded to float and widened again, in two lanes: the pattern GCC
+// 12's SLP vectorizer folds to identity (CMakeLists.txt builds our code with
+// -fno-tree-slp-vectorize). Out of line, and fed through volatile loads,
+// so that the compiler cannot fold the test's constants instead.
+[[gnu::noinline]] void round_pair(const double* in, float* stored, double* widened)
+{
+    stored[0] = float(in[0]);
+    stored[1] = float(in[1]);
+    widened[0] = double(stored[0]);
+    widened[1] = double(stored[1]);
+}
+
+} // namespace
+
 TEST_SUITE("geometry")
 {
+    TEST_CASE("a value rounded to float32 and widened again is the rounded value (the build's vectorizer setting)")
+    {
+        // Halfway between two floats, and a value that is not a float: the
+        // widened values must equal the stored floats, not the inputs.
+        static volatile double source[2] = {0.9166666567325592, 0.1};
+        const double in[2] = {source[0], source[1]};
+        float stored[2];
+        double widened[2];
+        round_pair(in, stored, widened);
+        for (int i = 0; i < 2; ++i)
+        {
+            volatile float reference = float(in[i]); // a memory round trip nothing folds
+            CHECK(stored[i] == reference);
+            CHECK(widened[i] == double(reference));
+            CHECK(widened[i] != in[i]);
+        }
+        // As the normalizer stores a collapse's position (Eigen, three lanes).
+        const Eigen::Vector3d p(in[0], in[1], in[0] - 2.6333333551883697);
+        const Eigen::Vector3f f = p.cast<float>();
+        const Eigen::Vector3d back = f.cast<double>();
+        for (int i = 0; i < 3; ++i)
+            CHECK(back[i] == double(f[i]));
+    }
+
+
     TEST_CASE("point_segment_distance_squared: interior, endpoints, zero length")
     {
         const Vector3d a(0, 0, 0), b(2, 0, 0);

@@ -192,6 +192,7 @@ TEST_SUITE("normalizer")
                 CHECK(t1.boundary_loops == t0.boundary_loops);
                 CHECK(t1.components == t0.components);
                 CHECK(count_flipped_faces(r.out, c.mesh) == 0);
+                CHECK(triangle_quality(r.out).degenerate_faces == 0);
                 CHECK(std::abs(s1.median - o.resolution) < std::abs(s0.median - o.resolution));
             }
     }
