@@ -182,6 +182,12 @@ TEST_SUITE("cli")
         CHECK(fs::file_size(d / "e.mrs") < fs::file_size(mrs));
         CHECK(run("info " + (d / "e.mrs").string() + " --json", d).out.find("\"split_modes\": true") != std::string::npos);
         CHECK(run("info " + mrs + " --json", d).out.find("\"split_modes\": false") != std::string::npos);
+        // hybrid: mostly half-edge collapses, also smaller
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "h.mrs").string() + " --levels 3 --placement hybrid -q",
+                    d)
+                    .code == 0);
+        CHECK(fs::file_size(d / "h.mrs") < fs::file_size(mrs));
+        CHECK(run("info " + (d / "h.mrs").string() + " --json", d).out.find("\"split_modes\": true") != std::string::npos);
         const Result sideways =
             run("build " + sample.string() + " -o " + (d / "x.mrs").string() + " --placement sideways -q", d);
         CHECK(sideways.code != 0);

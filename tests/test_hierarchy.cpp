@@ -23,14 +23,15 @@ TEST_SUITE("hierarchy")
         so.bump_amplitude = 0.05f;
         const IndexedMesh sphere = gen::make_sphere(so);
         HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 4);
-        // The paper's equation-4 placement, and half-edge collapses.
-        for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
+        // The paper's equation-4 placement, half-edge collapses, and hybrid.
+        for (const CollapsePlacement placement :
+             {CollapsePlacement::plane_projection, CollapsePlacement::endpoint, CollapsePlacement::hybrid})
         {
             CAPTURE(int(placement));
             o.normalize.collapse.placement = placement;
             const Hierarchy h = build_hierarchy(sphere, o);
             REQUIRE(h.levels.size() == 4);
-            if (placement == CollapsePlacement::endpoint)
+            if (placement != CollapsePlacement::plane_projection)
             {
                 // Most collapses leave their kept vertex where it was; the
                 // others fall back to equation (4).
@@ -41,9 +42,10 @@ TEST_SUITE("hierarchy")
                         ++collapses;
                         moved += r.p[1] != r.p[2];
                     }
-                MESSAGE("endpoint placement: " << moved << " of " << collapses << " collapses moved the kept vertex");
+                MESSAGE("placement " << int(placement) << ": " << moved << " of " << collapses
+                                     << " collapses moved the kept vertex");
                 CHECK(collapses > sphere.n_vertices() / 2);
-                CHECK(moved < collapses / 5);
+                CHECK(moved < collapses / (placement == CollapsePlacement::endpoint ? 5 : 2));
             }
             const TopologySummary t0 = topology_summary(sphere);
             for (std::size_t k = 0; k < h.levels.size(); ++k)

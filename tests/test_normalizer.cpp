@@ -149,7 +149,7 @@ TEST_SUITE("normalizer")
         CHECK(loss_plane < loss_mid);
     }
 
-    TEST_CASE("the accumulated bound holds for both placements: independent Hausdorff <= bound <= C_MAX")
+    TEST_CASE("the accumulated bound holds for every placement: independent Hausdorff <= bound <= C_MAX")
     {
         struct Case
         {
@@ -173,7 +173,8 @@ TEST_SUITE("normalizer")
                               {"terrain", gen::make_terrain(terrain)},
                               {"range image", gen::make_range_image(range)}};
         for (const auto& c : cases)
-            for (const CollapsePlacement placement : {CollapsePlacement::plane_projection, CollapsePlacement::endpoint})
+            for (const CollapsePlacement placement :
+                 {CollapsePlacement::plane_projection, CollapsePlacement::endpoint, CollapsePlacement::hybrid})
             for (const double cmax : {0.001, 0.005})
             {
                 CAPTURE(int(placement));
@@ -195,6 +196,60 @@ TEST_SUITE("normalizer")
                 CHECK(triangle_quality(r.out).degenerate_faces == 0);
                 CHECK(std::abs(s1.median - o.resolution) < std::abs(s0.median - o.resolution));
             }
+    }
+
+    TEST_CASE("hybrid placement: mostly half-edge collapses, without endpoint's thin faces")
+    {
+        // The share of output faces with an angle under 20 degrees, and of
+        // collapses that left their kept vertex where it was.
+        struct Kept : MeshOpObserver
+        {
+            std::size_t collapses = 0, kept = 0;
+            void on_split(const SplitEvent&) override {}
+            void on_collapse(const CollapseEvent& e) override
+            {
+                ++collapses;
+                kept += e.new_position == e.kept_position;
+            }
+            void on_flip(const FlipEvent&) override {}
+            void on_move(const MoveEvent&) override {}
+        };
+        struct Outcome
+        {
+            double thin = 0, kept = 0;
+        };
+        gen::SphereOptions bumpy;
+        bumpy.frequency = 30;
+        bumpy.bump_amplitude = 0.15f;
+        bumpy.unevenness = 3.0f;
+        gen::TerrainOptions terrain;
+        terrain.size = 65;
+        const std::pair<std::string, IndexedMesh> cases[] = {{"bumpy sphere", gen::make_sphere(bumpy)},
+                                                            {"terrain", gen::make_terrain(terrain)}};
+        for (const auto& [name, mesh] : cases)
+        {
+            auto outcome = [&, &mesh = mesh](CollapsePlacement placement) {
+                NormalizeOptions o = relative_normalize_options(mesh, 2.0, 0.002);
+                o.collapse.placement = placement;
+                Kept k;
+                o.observer = &k;
+                const Run r = run(mesh, o);
+                REQUIRE(k.collapses > 0);
+                return Outcome{triangle_quality(r.out).small_angle_fraction, double(k.kept) / double(k.collapses)};
+            };
+            const Outcome plane = outcome(CollapsePlacement::plane_projection),
+                          endpoint = outcome(CollapsePlacement::endpoint),
+                          hybrid = outcome(CollapsePlacement::hybrid);
+            MESSAGE(name << ": faces with an angle under 20 deg: plane " << plane.thin << ", endpoint " << endpoint.thin
+                         << ", hybrid " << hybrid.thin << "; collapses keeping a vertex: plane " << plane.kept
+                         << ", endpoint " << endpoint.kept << ", hybrid " << hybrid.kept);
+            // Measured: the bumpy sphere 0 / 0.19% / 0.08% thin faces and 0 /
+            // 79% / 72% collapses keeping a vertex; the terrain 0.18% / 4.1% /
+            // 0.93% and 4% / 96% / 60%.
+            CHECK(hybrid.kept >= 0.5);
+            CHECK(hybrid.thin <= 0.6 * endpoint.thin);
+            CHECK(hybrid.thin <= plane.thin + 0.01);
+        }
     }
 
     TEST_CASE("flat regions collapse for free and boundaries keep their shape")

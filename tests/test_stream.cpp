@@ -705,43 +705,52 @@ TEST_SUITE("stream")
         CHECK(text.out.find("quantized to 16 bits") != std::string::npos);
     }
 
-    TEST_CASE("half-edge collapses: kept vertices are predicted in place, levels stay exact, the stream shrinks")
+    TEST_CASE("half-edge collapses (endpoint, hybrid): kept vertices are predicted in place, levels stay exact, the "
+              "stream shrinks")
     {
         const IndexedMesh m = sample("fandisk.off");
         HierarchyOptions o = relative_hierarchy_options(m, 0.001, 4);
         o.measure_hausdorff = false;
         const Hierarchy plane = build_hierarchy(m, o);
-        o.normalize.collapse.placement = CollapsePlacement::endpoint;
-        const Hierarchy endpoint = build_hierarchy(m, o);
-        for (const int bits : {0, 14})
-        {
-            CAPTURE(bits);
-            const std::string bytes = stream::encode(endpoint, quantized(bits));
-            const stream::Decoder full = decode(bytes, bytes.size());
-            REQUIRE(full.error().empty());
-            CHECK(full.info().split_modes);
-            const stream::Quantization& q = full.info().quantization;
-            CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(bits ? snapped(m, q) : m));
-            for (std::size_t k = 0; k < endpoint.levels.size(); ++k)
-            {
-                CAPTURE(k);
-                const stream::Decoder d = decode(bytes, bytes.size(), std::uint16_t(k));
-                REQUIRE(d.error().empty());
-                const IndexedMesh built = extract_level(endpoint, k);
-                CHECK(test::canonical(d.mesh().to_indexed()) == test::canonical(bits ? snapped(built, q) : built));
-            }
-        }
-        // The levels alone at 14 bits, per vertex of level 0: the kept vertex
-        // costs next to nothing, the new one a little less than before.
         stream::WriteOptions levels_only = quantized(14);
         levels_only.down_to_input = false;
-        const std::string a = stream::encode(plane, levels_only), b = stream::encode(endpoint, levels_only);
+        const std::string a = stream::encode(plane, levels_only);
         CHECK_FALSE(decode(a, a.size()).info().split_modes);
         const double bits_plane = 8.0 * double(a.size()) / double(plane.levels[0].vertices);
-        const double bits_endpoint = 8.0 * double(b.size()) / double(endpoint.levels[0].vertices);
-        MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4, "
-                                              << bits_endpoint << " with half-edge collapses");
-        CHECK(bits_endpoint < 0.9 * bits_plane);
+        // Hybrid keeps equation 4 where a half-edge collapse would make thin
+        // faces: its streams mix all three split modes.
+        for (const auto& [placement, at_most] :
+             {std::pair{CollapsePlacement::endpoint, 0.9}, std::pair{CollapsePlacement::hybrid, 0.93}})
+        {
+            CAPTURE(int(placement));
+            o.normalize.collapse.placement = placement;
+            const Hierarchy h = build_hierarchy(m, o);
+            for (const int bits : {0, 14})
+            {
+                CAPTURE(bits);
+                const std::string bytes = stream::encode(h, quantized(bits));
+                const stream::Decoder full = decode(bytes, bytes.size());
+                REQUIRE(full.error().empty());
+                CHECK(full.info().split_modes);
+                const stream::Quantization& q = full.info().quantization;
+                CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(bits ? snapped(m, q) : m));
+                for (std::size_t k = 0; k < h.levels.size(); ++k)
+                {
+                    CAPTURE(k);
+                    const stream::Decoder d = decode(bytes, bytes.size(), std::uint16_t(k));
+                    REQUIRE(d.error().empty());
+                    const IndexedMesh built = extract_level(h, k);
+                    CHECK(test::canonical(d.mesh().to_indexed()) == test::canonical(bits ? snapped(built, q) : built));
+                }
+            }
+            // The levels alone at 14 bits, per vertex of level 0: the kept
+            // vertex costs next to nothing, the new one a little less than before.
+            const std::string b = stream::encode(h, levels_only);
+            const double bits_half = 8.0 * double(b.size()) / double(h.levels[0].vertices);
+            MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4, "
+                                                  << bits_half << " with placement " << int(placement));
+            CHECK(bits_half < at_most * bits_plane);
+        }
     }
 
     TEST_CASE("quantized positions code their coordinate along the fan normal in fewer bits than the other two")

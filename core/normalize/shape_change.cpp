@@ -495,6 +495,79 @@ CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h
 
 } // namespace
 
+namespace {
+
+// The cosine of the smallest angle of the faces around h's endpoints after
+// collapsing h (from_vertex into to_vertex, which goes to p): the largest
+// cosine of their angles; 1 for a face with a side of zero length.
+double star_largest_cosine(const SurfaceMesh& mesh, Halfedge h, const Eigen::Vector3f& p)
+{
+    const Vertex v0 = mesh.from_vertex(h), v1 = mesh.to_vertex(h);
+    const Face fh = mesh.face(h), fo = mesh.face(SurfaceMesh::opposite(h));
+    const Eigen::Vector3d at = p.cast<double>();
+    double largest = -1.0;
+    // The faces around v0 and around v1 share only fh and fo, which vanish.
+    auto face = [&](Halfedge hv) {
+        const Face f = mesh.face(hv);
+        if (!f.is_valid() || f == fh || f == fo)
+            return;
+        Eigen::Vector3d q[3];
+        Halfedge x = hv;
+        for (int i = 0; i < 3; ++i, x = mesh.next(x))
+        {
+            const Vertex w = mesh.from_vertex(x);
+            q[i] = w == v0 || w == v1 ? at : mesh.point(w);
+        }
+        for (int i = 0; i < 3; ++i)
+        {
+            const Eigen::Vector3d a = q[(i + 1) % 3] - q[i], b = q[(i + 2) % 3] - q[i];
+            const double lengths = a.norm() * b.norm();
+            largest = std::max(largest, lengths > 0.0 ? a.dot(b) / lengths : 1.0);
+        }
+    };
+    mesh.for_each_outgoing(v0, face);
+    mesh.for_each_outgoing(v1, face);
+    return largest;
+}
+
+// CollapsePlacement::hybrid: the half-edge collapse (of the two, the one with
+// the lower shape change bound) whose new faces keep their smallest angle at
+// least min(rules.hybrid_min_angle_deg, that of equation (4)'s new faces),
+// else equation (4). Equation (4) is evaluated only when neither half-edge
+// collapse clears the angle by itself. Angles compare as cosines.
+CollapseCandidate evaluate_hybrid_collapse(const SurfaceMesh& mesh, Halfedge h0, const CollapseRules& rules,
+                                           ShapeChangeScratch& s, const std::vector<Eigen::Vector3f>& reference_normals)
+{
+    CollapseRules half = rules;
+    half.placement = CollapsePlacement::endpoint;
+    const CollapseCandidate kept[2] = {
+        evaluate_directed_collapse(mesh, h0, half, s, reference_normals),
+        evaluate_directed_collapse(mesh, SurfaceMesh::opposite(h0), half, s, reference_normals)};
+    double cosine[2];
+    for (int i = 0; i < 2; ++i)
+        cosine[i] = kept[i].ok ? star_largest_cosine(mesh, kept[i].halfedge, kept[i].position) : 2.0;
+    // The half-edge collapse with the lower bound among those whose largest
+    // cosine is at most `limit` (ties: the first, so the result is deterministic).
+    auto best_within = [&](double limit) {
+        int best = -1;
+        for (int i = 0; i < 2; ++i)
+            if (kept[i].ok && cosine[i] <= limit && (best < 0 || kept[i].shape_change < kept[best].shape_change))
+                best = i;
+        return best;
+    };
+    if (const int i = best_within(std::cos(rules.hybrid_min_angle_deg * M_PI / 180.0)); i >= 0)
+        return kept[i];
+    CollapseRules plane = rules;
+    plane.placement = CollapsePlacement::plane_projection;
+    CollapseCandidate eq4 = evaluate_directed_collapse(mesh, h0, plane, s, reference_normals);
+    const double eq4_cosine = eq4.ok ? star_largest_cosine(mesh, eq4.halfedge, eq4.position) : 2.0;
+    if (const int i = best_within(eq4_cosine); i >= 0)
+        return kept[i];
+    return eq4;
+}
+
+} // namespace
+
 CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const CollapseRules& rules,
                                     ShapeChangeScratch& s, const std::vector<Eigen::Vector3f>& reference_normals)
 {
@@ -506,6 +579,8 @@ CollapseCandidate evaluate_collapse(const SurfaceMesh& mesh, Edge e, const Colla
     // Direction (§2.7): an interior vertex collapses into a boundary one.
     if (ba != bb && !boundary_edge)
         return evaluate_directed_collapse(mesh, ba ? SurfaceMesh::opposite(h0) : h0, rules, s, reference_normals);
+    if (rules.placement == CollapsePlacement::hybrid)
+        return evaluate_hybrid_collapse(mesh, h0, rules, s, reference_normals);
     CollapseCandidate out = evaluate_directed_collapse(mesh, h0, rules, s, reference_normals);
     if (rules.placement != CollapsePlacement::endpoint)
         return out;

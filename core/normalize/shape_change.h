@@ -47,6 +47,14 @@ enum class CollapsePlacement
     /// lets a progressive stream code most positions once, as progressive mesh
     /// coders do, because coarser levels then mostly keep finer positions.
     endpoint,
+    /// A half-edge collapse as `endpoint` when its new faces keep their
+    /// smallest angle at least min(CollapseRules::hybrid_min_angle_deg, the
+    /// smallest angle equation (4)'s new faces would have); equation (4)
+    /// otherwise. Not the paper's: a stream then codes most positions once,
+    /// as with `endpoint`, while the thin faces half-edge collapses make (an
+    /// endpoint's spokes reach across the removed vertex's fan) go to
+    /// equation (4).
+    hybrid,
 };
 
 /// Geometric validity limits for a collapse.
@@ -68,6 +76,12 @@ struct CollapseRules
     /// (absolute length; infinity disables). The normalizer sets L_MAX so that
     /// a collapse never creates an edge that must be split again.
     double max_new_edge_length = std::numeric_limits<double>::infinity();
+    /// CollapsePlacement::hybrid: a half-edge collapse whose new faces keep
+    /// every angle at least this large (degrees) is taken without comparing
+    /// it with equation (4). Measured on the shared meshes: 15 gives streams
+    /// 3-5% smaller and level 0 more faces with an angle under 20 degrees
+    /// (camel 7.0% -> 8.8%, equation (4): 5.9%).
+    double hybrid_min_angle_deg = 20.0;
 };
 
 /// Why a collapse was refused.

@@ -10,10 +10,11 @@
 // stream (hierarchy and encoding: the issue asks for at most 5× on 1M
 // triangles).
 //
-// Each mesh gets a row per collapse placement (equation 4, "plane", and
-// half-edge collapses, "endpoint"), measured one after the other.
+// Each mesh gets a row per collapse placement (equation 4, "plane";
+// half-edge collapses, "endpoint"; "hybrid", CollapsePlacement::hybrid),
+// measured one after the other.
 //
-//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint|both]
+//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint|hybrid|all]
 //                [--triangles N] [--repeat N] [--only NAME]
 
 #include "core/hierarchy/hierarchy.h"
@@ -81,7 +82,8 @@ long draco_bytes(const IndexedMesh& m, const fs::path& dir)
 struct Options
 {
     unsigned levels = 4, rounds = 5;
-    std::vector<CollapsePlacement> placements = {CollapsePlacement::plane_projection, CollapsePlacement::endpoint};
+    std::vector<CollapsePlacement> placements = {CollapsePlacement::plane_projection, CollapsePlacement::endpoint,
+                                                 CollapsePlacement::hybrid};
     int repeat = 9;
 };
 
@@ -128,7 +130,9 @@ std::vector<double> replay_rates(const std::vector<const std::string*>& streams,
 void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& opt, CollapsePlacement placement,
            const fs::path& tmp)
 {
-    const std::string name = mesh_name + (placement == CollapsePlacement::endpoint ? " (endpoint)" : " (plane)");
+    const std::string name = mesh_name + (placement == CollapsePlacement::endpoint ? " (endpoint)"
+                                          : placement == CollapsePlacement::hybrid ? " (hybrid)"
+                                                                                   : " (plane)");
     HierarchyOptions o = bench_util::relative_hierarchy_options(in, 0.001, opt.levels);
     o.normalize.rounds = opt.rounds;
     o.normalize.collapse.placement = placement;
@@ -207,7 +211,7 @@ int main(int argc, char** argv)
     std::size_t triangles = 1'000'000;
     std::string only; // measure only the meshes whose name contains this
     const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] "
-                        "[--placement plane|endpoint|both] [--triangles N] [--repeat N] [--only NAME]\n";
+                        "[--placement plane|endpoint|hybrid|all] [--triangles N] [--repeat N] [--only NAME]\n";
     for (int i = 1; i < argc; i += 2)
     {
         if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
@@ -230,9 +234,12 @@ int main(int argc, char** argv)
                 opt.placements = {CollapsePlacement::endpoint};
             else if (!std::strcmp(argv[i + 1], "plane"))
                 opt.placements = {CollapsePlacement::plane_projection};
-            else if (std::strcmp(argv[i + 1], "both"))
+            else if (!std::strcmp(argv[i + 1], "hybrid"))
+                opt.placements = {CollapsePlacement::hybrid};
+            else if (std::strcmp(argv[i + 1], "all"))
             {
-                std::fprintf(stderr, "bench_stream: --placement %s: expected plane, endpoint or both\n", argv[i + 1]);
+                std::fprintf(stderr, "bench_stream: --placement %s: expected plane, endpoint, hybrid or all\n",
+                             argv[i + 1]);
                 return 2;
             }
         }

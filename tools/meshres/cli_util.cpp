@@ -176,7 +176,8 @@ const std::vector<std::pair<std::string, CollapsePlacement>>& placement_names()
     static const std::vector<std::pair<std::string, CollapsePlacement>> names{
         {"plane", CollapsePlacement::plane_projection},
         {"midpoint", CollapsePlacement::midpoint},
-        {"endpoint", CollapsePlacement::endpoint}};
+        {"endpoint", CollapsePlacement::endpoint},
+        {"hybrid", CollapsePlacement::hybrid}};
     return names;
 }
 
@@ -188,9 +189,11 @@ void add_placement_option(CLI::App& sub, std::string& value)
     for (const auto& [name, placement] : placement_names())
         names.push_back(name);
     sub.add_option("--placement", value,
-                   "Collapse placement: plane (the paper's equation 4), midpoint, or endpoint (half-edge "
-                   "collapses: coarser levels mostly keep the finer positions, so a 14-bit stream is up to 21% "
-                   "smaller (0.5-2% on nearly regular meshes), a lossless one 17-35%)")
+                   "Collapse placement: plane (the paper's equation 4), midpoint, endpoint (half-edge "
+                   "collapses: coarser levels mostly keep the finer positions, so streams are smaller and replay "
+                   "faster, with more thin triangles), or hybrid (half-edge collapses unless one would make a face "
+                   "with an angle under 20 degrees that equation 4 would not: streams nearly as small, level 0's "
+                   "triangles about as well shaped as with equation 4; see README)")
         ->check(CLI::IsMember(names))
         ->capture_default_str();
 }
@@ -200,7 +203,7 @@ CollapsePlacement parse_placement(const std::string& value)
     for (const auto& [name, placement] : placement_names())
         if (name == value)
             return placement;
-    throw InvalidArgument("--placement " + value + ": expected plane, midpoint or endpoint");
+    throw InvalidArgument("--placement " + value + ": expected plane, midpoint, endpoint or hybrid");
 }
 
 } // namespace meshres::cli

@@ -44,7 +44,7 @@ struct ResolutionArgs
     Lengths resolve(const IndexedMesh& input) const;
 };
 
-/// `--placement plane|midpoint|endpoint` (CollapsePlacement) on `sub`.
+/// `--placement plane|midpoint|endpoint|hybrid` (CollapsePlacement) on `sub`.
 void add_placement_option(CLI::App& sub, std::string& value);
 /// The CollapsePlacement a checked --placement value names.
 CollapsePlacement parse_placement(const std::string& value);
