@@ -36,9 +36,8 @@ public:
     int at_rank(std::uint64_t rank);
     /// Ranks below this are found by nearest(), in one pass.
     static constexpr std::uint64_t kFewRanks = 4;
-    /// at_rank(rank) without load(), in one pass over ring(k), for rank <
-    /// kFewRanks; -1 when the rank is not below kFewRanks and the ring's size,
-    /// or the ring has 2^21 entries or more.
+    /// at_rank(rank) without load(), in one pass over ring(k); -1 when rank >=
+    /// kFewRanks, rank >= the ring's size, or the ring has 2^21 entries or more.
     static int nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t rank = 0);
 
 private:

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
 
 namespace meshres::stream::detail {
 
@@ -45,6 +46,7 @@ void newell_edge(std::uint64_t normal[3], const std::array<std::int32_t, 3>& p, 
 
 // Entries ring() copies to rotate a ring to its start (rings are rarely longer).
 constexpr std::size_t kRotateCopy = 16;
+static_assert(std::is_trivially_copyable_v<Halfedge>, "ring() copies halfedges with memcpy");
 
 // The two axes other than each axis, in increasing order.
 constexpr int kOtherAxes[3][2] = {{1, 2}, {0, 2}, {0, 1}};

@@ -78,9 +78,9 @@ struct CollapseRules
     double max_new_edge_length = std::numeric_limits<double>::infinity();
     /// CollapsePlacement::hybrid: a half-edge collapse whose new faces keep
     /// every angle at least this large (degrees) is taken without comparing
-    /// it with equation (4). Measured on the shared meshes: 15 gives streams
-    /// 3-5% smaller and level 0 more faces with an angle under 20 degrees
-    /// (camel 7.0% -> 8.8%, equation (4): 5.9%).
+    /// it with equation (4). Measured on the shared meshes: 15 gives 14-bit
+    /// levels 2.5-6.3% smaller and level 0 more faces with an angle under 20
+    /// degrees (camel 7.1% -> 8.8%, equation (4): 5.9%).
     double hybrid_min_angle_deg = 20.0;
 };
 
