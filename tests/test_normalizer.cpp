@@ -2,6 +2,7 @@
 // the shape-change bound against an independent Hausdorff measurement,
 // boundaries, determinism and the observer hook.
 
+#include "core/error.h"
 #include "core/metrics/edge_stats.h"
 #include "core/metrics/hausdorff.h"
 #include "core/metrics/quality.h"
@@ -104,6 +105,12 @@ TEST_SUITE("normalizer")
         o.spread = 1;
         o.max_shape_change = std::nan("");
         CHECK_THROWS(normalize(m, o));
+        o.max_shape_change = 0.01;
+        for (const double angle : {-1.0, 61.0, std::nan("")})
+        {
+            o.collapse.hybrid_min_angle_deg = angle;
+            CHECK_THROWS_AS(normalize(m, o), InvalidArgument);
+        }
     }
 
     TEST_CASE("paper §3 / Figure 10: a 20x20-per-face cube reduces to <= 26 vertices and stays a cube")

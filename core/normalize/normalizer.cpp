@@ -557,6 +557,9 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
         throw InvalidArgument("spread (LD) must be positive and finite");
     if (!(options.max_shape_change >= 0))
         throw InvalidArgument("max shape change (C_MAX) must be >= 0");
+    // A triangle's smallest angle is at most 60 degrees.
+    if (!(options.collapse.hybrid_min_angle_deg >= 0 && options.collapse.hybrid_min_angle_deg <= 60))
+        throw InvalidArgument("hybrid placement's angle must be within [0, 60] degrees");
     Normalizer n(mesh, options);
     return n.run();
 }

@@ -95,7 +95,8 @@ struct NormalizeReport
 /// Normalizes `mesh` in place.
 /// \pre mesh is a valid SurfaceMesh (see build_surface_mesh).
 /// \throws InvalidArgument if resolution or spread is not positive and finite,
-///         or max_shape_change is negative or NaN.
+///         max_shape_change is negative or NaN, or
+///         collapse.hybrid_min_angle_deg is outside [0, 60].
 /// The result is deterministic: the same mesh and options give the same
 /// output, bit for bit, on any platform with IEEE double arithmetic.
 ///
