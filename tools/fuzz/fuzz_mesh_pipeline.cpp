@@ -1,7 +1,7 @@
 // Copyright meshres developers. MIT licence.
 // libFuzzer target: arbitrary bytes through a reader (the first byte picks
-// the format), repair, the halfedge builder and, for small meshes, the
-// normalizer with its invariant check. The only acceptable failures are
+// the format and the collapse placement), repair, the halfedge builder and,
+// for small meshes, the normalizer with its invariant check. The only acceptable failures are
 // InputError and InvalidArgument; anything else (a crash, a sanitizer
 // report, another exception, an invalid mesh) is a bug.
 //
@@ -42,6 +42,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!(s.median > 0) || !std::isfinite(s.median))
             return 0;
         NormalizeOptions o;
+        // The first byte also picks the collapse placement.
+        static const CollapsePlacement placements[] = {CollapsePlacement::plane_projection, CollapsePlacement::midpoint,
+                                                       CollapsePlacement::endpoint, CollapsePlacement::hybrid};
+        o.collapse.placement = placements[(data[0] / std::size(formats)) % std::size(placements)];
         o.resolution = 2 * s.median;
         o.spread = o.resolution;
         o.max_shape_change = 0.5 * s.median;
