@@ -164,7 +164,6 @@ TEST_SUITE("geometry")
             CHECK(back[i] == double(f[i]));
     }
 
-
     TEST_CASE("point_segment_distance_squared: interior, endpoints, zero length")
     {
         const Vector3d a(0, 0, 0), b(2, 0, 0);
