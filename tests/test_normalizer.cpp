@@ -33,6 +33,23 @@ double enclosed_volume(const IndexedMesh& m)
     return v;
 }
 
+// Two of the bound test's meshes, which the hybrid test measures too.
+IndexedMesh bumpy_sphere()
+{
+    gen::SphereOptions o;
+    o.frequency = 30;
+    o.bump_amplitude = 0.15f;
+    o.unevenness = 3.0f;
+    return gen::make_sphere(o);
+}
+
+IndexedMesh terrain()
+{
+    gen::TerrainOptions o;
+    o.size = 65;
+    return gen::make_terrain(o);
+}
+
 struct Run
 {
     IndexedMesh out;
@@ -163,21 +180,15 @@ TEST_SUITE("normalizer")
             std::string name;
             IndexedMesh mesh;
         };
-        gen::SphereOptions bumpy;
-        bumpy.frequency = 30;
-        bumpy.bump_amplitude = 0.15f;
-        bumpy.unevenness = 3.0f;
         gen::CubeOptions uneven;
         uneven.uneven = true;
         uneven.n = 16;
-        gen::TerrainOptions terrain;
-        terrain.size = 65;
         gen::RangeImageOptions range;
         range.width = 96;
         range.height = 72;
-        const Case cases[] = {{"bumpy sphere", gen::make_sphere(bumpy)},
+        const Case cases[] = {{"bumpy sphere", bumpy_sphere()},
                               {"uneven cube", gen::make_cube(uneven)},
-                              {"terrain", gen::make_terrain(terrain)},
+                              {"terrain", terrain()},
                               {"range image", gen::make_range_image(range)}};
         for (const auto& c : cases)
             for (const CollapsePlacement placement :
@@ -225,14 +236,7 @@ TEST_SUITE("normalizer")
         {
             double thin = 0, kept = 0;
         };
-        gen::SphereOptions bumpy;
-        bumpy.frequency = 30;
-        bumpy.bump_amplitude = 0.15f;
-        bumpy.unevenness = 3.0f;
-        gen::TerrainOptions terrain;
-        terrain.size = 65;
-        const std::pair<std::string, IndexedMesh> cases[] = {{"bumpy sphere", gen::make_sphere(bumpy)},
-                                                            {"terrain", gen::make_terrain(terrain)}};
+        const std::pair<std::string, IndexedMesh> cases[] = {{"bumpy sphere", bumpy_sphere()}, {"terrain", terrain()}};
         for (const auto& [name, mesh] : cases)
         {
             auto outcome = [&, &mesh = mesh](CollapsePlacement placement) {
