@@ -319,7 +319,9 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     // The split keeps every hole, so only a wing on the boundary may need a
     // new outgoing boundary halfedge (walking an interior wing's ring for
     // one costs cache misses on large meshes).
-    const bool boundary_wing[2] = {vl.is_valid() && is_boundary(vl), vr.is_valid() && is_boundary(vr)};
+    // A closed mesh has no boundary wing: no load of the wings' halfedges.
+    const bool boundary_wing[2] = {has_boundary_ && vl.is_valid() && is_boundary(vl),
+                                   has_boundary_ && vr.is_valid() && is_boundary(vr)};
     const Halfedge hb = halfedge(v1); // the boundary halfedge when a wing is missing
     // Only a boundary kept vertex passes a boundary gap to v0 or keeps one:
     // the split of an interior vertex leaves both interior, and skips the
@@ -369,11 +371,11 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         set_next(prev(hl), a);
         set_next(a, next(hl));
         hface_[a.idx] = fl.idx;
-        if (fl.is_valid()) // fl is a hole when v1-vl is a boundary edge
-        {
-            std::uint32_t& first = fhe_[fl.idx]; // a select: which halfedge a face names is a coin toss
-            first = first == hl.idx ? a.idx : first;
-        }
+        // fl is a hole when v1-vl is a boundary edge. Naming a, which is
+        // in fl, is a store: testing whether fl named hl loaded a cache line
+        // that large meshes miss.
+        if (fl.is_valid())
+            fhe_[fl.idx] = a.idx;
         const Face f = new_face();
         set_next(e0, hl);
         set_next(hl, opposite(a));
@@ -398,10 +400,7 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         set_next(b, next(ohr));
         hface_[b.idx] = fr.idx;
         if (fr.is_valid())
-        {
-            std::uint32_t& first = fhe_[fr.idx];
-            first = first == ohr.idx ? b.idx : first;
-        }
+            fhe_[fr.idx] = b.idx;
         const Face f = new_face();
         const Halfedge oe0 = opposite(e0);
         set_next(oe0, opposite(b));
