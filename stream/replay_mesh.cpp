@@ -132,26 +132,15 @@ void ReplayMesh::reserve(std::size_t splits)
     cells_.reserve(splits);
 }
 
-VertexPos ReplayMesh::position(Vertex v) const
-{
-    VertexPos r;
-    if (quant_.enabled())
-    {
-        // From the grid point, which the caller reads anyway, rather than the
-        // mesh's float array: the same float, and one cache line fewer.
-        r.q = GridPoint(grid_[v.idx][0], grid_[v.idx][1], grid_[v.idx][2]);
-        r.p = quant_.to_position(r.q);
-    }
-    else
-        r.p = mesh_.position(v);
-    return r;
-}
-
 void ReplayMesh::set(Vertex v, const VertexPos& p)
 {
-    mesh_.set_position(v, p.p);
-    if (quant_.enabled())
+    if (!quant_.enabled())
+        mesh_.set_position(v, p.p);
+    else
     {
+        // The grid point is the position; the mesh's float follows from it
+        // here, so no quantized VertexPos needs its float (position()).
+        mesh_.set_position(v, quant_.to_position(p.q));
         const std::array<std::int32_t, 3> g = {std::int32_t(p.q[0]), std::int32_t(p.q[1]), std::int32_t(p.q[2])};
         if (v.idx < grid_.size())
             grid_[v.idx] = g;
@@ -503,9 +492,7 @@ bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t 
         return false;
     out.q[u] = qu;
     out.q[w] = qw;
-    out.q[z] = qz;
-    for (int k = 0; k < 3; ++k)
-        out.p[k] = float(quant_.origin[k] + double(out.q[k]) * quant_.step);
+    out.q[z] = qz; // grid only: set() makes the float
     return true;
 }
 

@@ -110,7 +110,18 @@ public:
     {
         return id < next_id_ && !mesh_.is_deleted(Vertex(std::uint32_t(id)));
     }
-    VertexPos position(Vertex v) const;
+    /// v's position: quantized, its grid point only (`p` is left zero, as in
+    /// predictions: nothing in a quantized record reads floats, and the
+    /// mesh's floats are set from the grid by set()); else its float.
+    VertexPos position(Vertex v) const
+    {
+        VertexPos r;
+        if (quant_.enabled())
+            r.q = GridPoint(grid_[v.idx][0], grid_[v.idx][1], grid_[v.idx][2]);
+        else
+            r.p = mesh_.position(v);
+        return r;
+    }
 
     /// What a ring is computed for: `positions` also gathers what
     /// fan_plane() and predict_new() read (in a quantized stream, the ring's

@@ -155,7 +155,8 @@ TEST_SUITE("stream")
                 for (std::uint32_t v = 0; v < writer.mesh().vertices_size(); ++v)
                 {
                     const VertexPos a = writer.position(Vertex(v)), b = reader.position(Vertex(v));
-                    CHECK(std::memcmp(a.p.data(), b.p.data(), sizeof(float) * 3) == 0);
+                    CHECK(std::memcmp(writer.mesh().position(Vertex(v)).data(), reader.mesh().position(Vertex(v)).data(),
+                                      sizeof(float) * 3) == 0);
                     CHECK(a.q == b.q);
                 }
                 auto faces = [](const ReplayMesh& r) {
@@ -173,7 +174,8 @@ TEST_SUITE("stream")
                 // Swapped, kept (vertex 0) ends where the removed vertex was.
                 const VertexPos at_kept = writer.position(Vertex(0));
                 const VertexPos want = writer.storable(swapped ? new_pos : kept_pos);
-                CHECK(std::memcmp(at_kept.p.data(), want.p.data(), sizeof(float) * 3) == 0);
+                CHECK(at_kept.q == want.q);
+                CHECK(std::memcmp(writer.mesh().position(Vertex(0)).data(), want.p.data(), sizeof(float) * 3) == 0);
             }
     }
 }
