@@ -262,10 +262,35 @@ double star_overlay_bound(ShapeChangeScratch& s, const std::vector<StarTriangle>
 
 namespace {
 
-/// evaluate_collapse() in one direction: h's from_vertex is removed.
+// The cosine of the smallest angle of a star's triangles: the largest cosine
+// of their angles; 1 for a triangle with a side of zero length. Entries of
+// -1 (the two faces a collapse removes) are skipped.
+double largest_cosine_of(const std::vector<StarTriangle>& tris, const std::vector<Eigen::Vector3d>& pts)
+{
+    double largest = -1.0;
+    for (const StarTriangle& t : tris)
+    {
+        if (t.a < 0)
+            continue;
+        const Eigen::Vector3d* q[3] = {&pts[std::size_t(t.a)], &pts[std::size_t(t.b)], &pts[std::size_t(t.c)]};
+        for (int i = 0; i < 3; ++i)
+        {
+            const Eigen::Vector3d a = *q[(i + 1) % 3] - *q[i], b = *q[(i + 2) % 3] - *q[i];
+            const double lengths = a.norm() * b.norm();
+            largest = std::max(largest, lengths > 0.0 ? a.dot(b) / lengths : 1.0);
+        }
+    }
+    return largest;
+}
+
+/// evaluate_collapse() in one direction: h's from_vertex is removed. With
+/// `largest_cosine`, an accepted collapse also gives the largest cosine of
+/// the angles of its new faces (largest_cosine_of), which hybrid placement
+/// compares.
 CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h, const CollapseRules& rules,
                                              ShapeChangeScratch& s,
-                                             const std::vector<Eigen::Vector3f>& reference_normals)
+                                             const std::vector<Eigen::Vector3f>& reference_normals,
+                                             double* largest_cosine = nullptr)
 {
     CollapseCandidate out;
     const Edge e = SurfaceMesh::edge(h);
@@ -490,45 +515,14 @@ CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h
     out.shape_change = delta;
     out.ok = std::isfinite(delta);
     out.refusal = out.ok ? CollapseRefusal::none : CollapseRefusal::fold;
+    if (out.ok && largest_cosine)
+        *largest_cosine = largest_cosine_of(new_tris, s.pts); // s.pts[2] is the stored position
     return out;
 }
 
 } // namespace
 
 namespace {
-
-// The cosine of the smallest angle of the faces around h's endpoints after
-// collapsing h (from_vertex into to_vertex, which goes to p): the largest
-// cosine of their angles; 1 for a face with a side of zero length.
-double star_largest_cosine(const SurfaceMesh& mesh, Halfedge h, const Eigen::Vector3f& p)
-{
-    const Vertex v0 = mesh.from_vertex(h), v1 = mesh.to_vertex(h);
-    const Face fh = mesh.face(h), fo = mesh.face(SurfaceMesh::opposite(h));
-    const Eigen::Vector3d at = p.cast<double>();
-    double largest = -1.0;
-    // The faces around v0 and around v1 share only fh and fo, which vanish.
-    auto face = [&](Halfedge hv) {
-        const Face f = mesh.face(hv);
-        if (!f.is_valid() || f == fh || f == fo)
-            return;
-        Eigen::Vector3d q[3];
-        Halfedge x = hv;
-        for (int i = 0; i < 3; ++i, x = mesh.next(x))
-        {
-            const Vertex w = mesh.from_vertex(x);
-            q[i] = w == v0 || w == v1 ? at : mesh.point(w);
-        }
-        for (int i = 0; i < 3; ++i)
-        {
-            const Eigen::Vector3d a = q[(i + 1) % 3] - q[i], b = q[(i + 2) % 3] - q[i];
-            const double lengths = a.norm() * b.norm();
-            largest = std::max(largest, lengths > 0.0 ? a.dot(b) / lengths : 1.0);
-        }
-    };
-    mesh.for_each_outgoing(v0, face);
-    mesh.for_each_outgoing(v1, face);
-    return largest;
-}
 
 // CollapsePlacement::hybrid: the half-edge collapse (of the two, the one with
 // the lower shape change bound) whose new faces keep their smallest angle at
@@ -540,12 +534,10 @@ CollapseCandidate evaluate_hybrid_collapse(const SurfaceMesh& mesh, Halfedge h0,
 {
     CollapseRules half = rules;
     half.placement = CollapsePlacement::endpoint;
+    double cosine[2] = {2.0, 2.0}; // stays 2 for a refused collapse
     const CollapseCandidate kept[2] = {
-        evaluate_directed_collapse(mesh, h0, half, s, reference_normals),
-        evaluate_directed_collapse(mesh, SurfaceMesh::opposite(h0), half, s, reference_normals)};
-    double cosine[2];
-    for (int i = 0; i < 2; ++i)
-        cosine[i] = kept[i].ok ? star_largest_cosine(mesh, kept[i].halfedge, kept[i].position) : 2.0;
+        evaluate_directed_collapse(mesh, h0, half, s, reference_normals, &cosine[0]),
+        evaluate_directed_collapse(mesh, SurfaceMesh::opposite(h0), half, s, reference_normals, &cosine[1])};
     // The half-edge collapse with the lower bound among those whose largest
     // cosine is at most `limit` (ties: the first, so the result is deterministic).
     auto best_within = [&](double limit) {
@@ -559,8 +551,8 @@ CollapseCandidate evaluate_hybrid_collapse(const SurfaceMesh& mesh, Halfedge h0,
         return kept[i];
     CollapseRules plane = rules;
     plane.placement = CollapsePlacement::plane_projection;
-    CollapseCandidate eq4 = evaluate_directed_collapse(mesh, h0, plane, s, reference_normals);
-    const double eq4_cosine = eq4.ok ? star_largest_cosine(mesh, eq4.halfedge, eq4.position) : 2.0;
+    double eq4_cosine = 2.0;
+    CollapseCandidate eq4 = evaluate_directed_collapse(mesh, h0, plane, s, reference_normals, &eq4_cosine);
     if (const int i = best_within(eq4_cosine); i >= 0)
         return kept[i];
     return eq4;
