@@ -21,7 +21,10 @@
 namespace meshres::stream::detail {
 
 /// A vertex position as the stream holds it: grid coordinates in a
-/// quantized stream (`p` is then derived from them), else the float itself.
+/// quantized stream, else the float itself. Quantized, `p` is set only where
+/// a float is needed (storable()); positions read from the mesh, predicted
+/// or decoded carry the grid point alone, and ReplayMesh::set() derives the
+/// mesh's float from it.
 struct VertexPos
 {
     GridPoint q = GridPoint::Zero();
