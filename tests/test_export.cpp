@@ -649,6 +649,44 @@ TEST_SUITE("export")
             } catch (const InputError&) {
             }
         }
+        // Counts out of proportion to the file are refused before Draco
+        // allocates for them: a fuzzer's 78-byte file (bitstream "1.91")
+        // made it allocate over 4 GiB.
+        const std::string fuzzed("DRACO\x01[\x01\x01]\x01\x01q\xef\x01\x00"
+                                 "4444444444444444444444R 4property444igit after '-0444444,0,1.0",
+                                 78);
+        auto message = [](const std::string& bytes) {
+            try {
+                decode_draco(bytes, "crafted.drc");
+            } catch (const InputError& e) {
+                return std::string(e.what());
+            }
+            return std::string("decoded");
+        };
+        CHECK(message(fuzzed).find("version 1.91 is not supported") != std::string::npos);
+        // Edgebreaker, 2.2: traversal 0, 5 vertices, 2^30 triangles, in 20 bytes.
+        const std::string huge("DRACO\x02\x02\x01\x01\x00\x00\x00\x05\x80\x80\x80\x80\x04\x00\x00\x00", 20);
+        CHECK(message(huge).find("claims 1073741824 triangles") != std::string::npos);
+        // Sequential, 2.2: 2^40 triangles.
+        const std::string huge_seq("DRACO\x02\x02\x01\x00\x00\x00\x80\x80\x80\x80\x80\x20\x03\x00", 19);
+        CHECK(message(huge_seq).find("claims 1099511627776 triangles") != std::string::npos);
+        // Metadata is skipped to reach the counts: a good file with a file
+        // metadata entry ("abc" = "xy") still decodes, to the same mesh.
+        REQUIRE(good.size() > 11);
+        REQUIRE(good[10] == '\0'); // no flags
+        std::string with_metadata = good.substr(0, 11) + std::string("\x00\x01\x03" "abc" "\x02" "xy" "\x00", 10) + good.substr(11);
+        with_metadata[10] = char(0x80); // METADATA_FLAG_MASK, high byte
+        CHECK(decode_draco(with_metadata, "meta.drc").mesh.triangles == decode_draco(good, "x.drc").mesh.triangles);
+        // Nesting deeper than 32 is refused, and so are counts the bytes cannot hold.
+        std::string nested = good.substr(0, 11) + "\x00";
+        for (int i = 0; i < 40; ++i)
+            nested += std::string("\x00\x01\x01k", 4); // no entries, one nested element named "k"
+        nested[10] = char(0x80);
+        CHECK(message(nested).find("nested more than 32 deep") != std::string::npos);
+        std::string many = good.substr(0, 11) + "\x00\xff\xff\xff\xff\x0f";
+        many[10] = char(0x80);
+        CHECK(message(many).find("truncated header") != std::string::npos);
+
         const fs::path d = test::scratch_dir("export_drc_bad");
         spit(d / "g.drc", "DRACO garbage");
         const Run r = cli("stats " + (d / "g.drc").string(), d);

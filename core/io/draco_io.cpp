@@ -155,6 +155,111 @@ double draco_quantization_step(const IndexedMesh& mesh, int bits)
     return extent / double((std::uint64_t{1} << bits) - 1);
 }
 
+namespace {
+
+// Draco's decoder sizes its tables by the counts in the connectivity header
+// before it has read the data they describe, so a few crafted bytes can make
+// it allocate gigabytes (a fuzzer found a 78-byte file that does). The header
+// is read here first (bitstream 2.x, as Draco's specification lays it out:
+// ParseHeader, DecodeMetadata, DecodeConnectivityData) and counts out of
+// proportion to the file are refused. For scale: Edgebreaker and rANS code a
+// flat grid of 977,202 triangles at 14 bits in 167,142 bytes (6 per byte),
+// and with 1-bit positions, which collapse it, in 1,769 bytes (552 per byte).
+constexpr std::uint64_t kMaxTrianglesPerByte = 1024;
+
+class DracoHeaderReader
+{
+public:
+    DracoHeaderReader(std::string_view bytes, const std::string& name) : b_(bytes), name_(name) {}
+    std::uint8_t u8()
+    {
+        if (at_ >= b_.size())
+            truncated();
+        return std::uint8_t(b_[at_++]);
+    }
+    std::uint64_t varint() // Draco's varUI32 and varUI64
+    {
+        std::uint64_t v = 0;
+        for (unsigned shift = 0; shift < 64; shift += 7) {
+            const std::uint8_t byte = u8();
+            v |= std::uint64_t(byte & 0x7f) << shift;
+            if (!(byte & 0x80))
+                return v;
+        }
+        throw InputError(name_, "invalid Draco data: a count of more than 64 bits");
+    }
+    void skip(std::size_t n)
+    {
+        if (n > b_.size() - at_)
+            truncated();
+        at_ += n;
+    }
+    // One metadata element: its (key, value) entries, then its nested
+    // elements. Every entry takes bytes, so a huge count runs out of them.
+    void skip_metadata_element(int depth)
+    {
+        if (depth > 32)
+            throw InputError(name_, "invalid Draco data: metadata nested more than 32 deep");
+        for (std::uint64_t n = varint(), i = 0; i < n; ++i) {
+            skip(u8());
+            skip(u8());
+        }
+        for (std::uint64_t n = varint(), i = 0; i < n; ++i) {
+            skip(u8());
+            skip_metadata_element(depth + 1);
+        }
+    }
+
+private:
+    [[noreturn]] void truncated() const { throw InputError(name_, "invalid Draco data: truncated header"); }
+    std::string_view b_;
+    const std::string& name_;
+    std::size_t at_ = 0;
+};
+
+// Refuses mesh bitstreams other than 2.0-2.2 and, before Draco allocates, a
+// mesh header whose triangle or vertex count the file could not plausibly hold.
+void check_draco_header(std::string_view bytes, const std::string& name)
+{
+    DracoHeaderReader r(bytes, name);
+    r.skip(5); // "DRACO", checked by the caller
+    const unsigned major = r.u8(), minor = r.u8();
+    const unsigned type = r.u8(), method = r.u8();
+    const unsigned flags = r.u8() | (unsigned(r.u8()) << 8);
+    if (type != 1) // not TRIANGULAR_MESH: the caller says what it is
+        return;
+    if (major != 2 || minor > 2) // meshes: Draco 1.5 writes 2.2
+        throw InputError(name, "Draco bitstream version " + std::to_string(major) + "." + std::to_string(minor) +
+                                   " is not supported for meshes (2.0 to 2.2 are)");
+    if (flags & 0x8000) { // METADATA_FLAG_MASK
+        for (std::uint64_t n = r.varint(), i = 0; i < n; ++i) {
+            r.varint(); // attribute id
+            r.skip_metadata_element(0);
+        }
+        r.skip_metadata_element(0); // the file's
+    }
+    std::uint64_t triangles = 0, vertices = 0;
+    if (method == 0) { // MESH_SEQUENTIAL_ENCODING
+        triangles = r.varint();
+        vertices = r.varint();
+    } else if (method == 1) { // MESH_EDGEBREAKER_ENCODING
+        r.u8();               // traversal decoder type
+        if (minor < 2)
+            vertices = r.varint(); // new vertices (2.0 and 2.1 only)
+        vertices += r.varint();    // encoded vertices
+        triangles = r.varint();
+    } else
+        throw InputError(name, "invalid Draco data: unknown encoder method " + std::to_string(method));
+    const std::uint64_t most = kMaxTrianglesPerByte * bytes.size();
+    if (triangles > most || vertices > 3 * most)
+        throw InputError(name, "the Draco header claims " + std::to_string(triangles) + " triangles and " +
+                                   std::to_string(vertices) + " vertices in " + std::to_string(bytes.size()) +
+                                   " bytes, more than " + std::to_string(kMaxTrianglesPerByte) +
+                                   " triangles per byte: refused before decoding");
+}
+
+} // namespace
+
 DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int position_unique_id,
                           int normal_unique_id)
 {
@@ -169,6 +274,7 @@ DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int p
         throw InputError(name, std::string("invalid Draco data: ") + type.status().error_msg());
     if (type.value() != draco::TRIANGULAR_MESH)
         throw InputError(name, "the Draco data is a point cloud, not a triangle mesh");
+    check_draco_header(bytes, name);
     buffer.Init(bytes.data(), bytes.size());
     draco::Decoder decoder;
     auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
