@@ -520,10 +520,6 @@ CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h
     return out;
 }
 
-} // namespace
-
-namespace {
-
 // CollapsePlacement::hybrid: the half-edge collapse (of the two, the one with
 // the lower shape change bound) whose new faces keep their smallest angle at
 // least min(rules.hybrid_min_angle_deg, that of equation (4)'s new faces),

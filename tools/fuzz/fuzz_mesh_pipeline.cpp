@@ -1,9 +1,9 @@
 // Copyright meshres developers. MIT licence.
 // libFuzzer target: arbitrary bytes through a reader (the first byte picks
 // the format and the collapse placement), repair, the halfedge builder and,
-// for small meshes, the normalizer with its invariant check. The only acceptable failures are
-// InputError and InvalidArgument; anything else (a crash, a sanitizer
-// report, another exception, an invalid mesh) is a bug.
+// for small meshes, the normalizer with its invariant check. The only
+// acceptable failures are InputError and InvalidArgument; anything else (a
+// crash, a sanitizer report, another exception, an invalid mesh) is a bug.
 //
 //   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DMESHRES_BUILD_FUZZERS=ON
 //   ninja -C build-fuzz fuzz_mesh_pipeline && build-fuzz/fuzz_mesh_pipeline -max_total_time=60 corpus/

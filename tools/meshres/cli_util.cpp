@@ -203,7 +203,11 @@ CollapsePlacement parse_placement(const std::string& value)
     for (const auto& [name, placement] : placement_names())
         if (name == value)
             return placement;
-    throw InvalidArgument("--placement " + value + ": expected plane, midpoint, endpoint or hybrid");
+    std::string expected;
+    const auto& names = placement_names();
+    for (std::size_t i = 0; i < names.size(); ++i)
+        expected += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i].first;
+    throw InvalidArgument("--placement " + value + ": expected " + expected);
 }
 
 } // namespace meshres::cli
