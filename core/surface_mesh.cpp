@@ -42,9 +42,9 @@ namespace {
 // most a few kilobytes per array, within the capacity reserve() set.
 constexpr std::size_t kGrowthChunk = 1024;
 
-// Slack elements are written before use (new_edge, new_face): zeros, which
-// resize writes with memset.
-template <class T> void grow_to(std::vector<T>& v, std::size_t n)
+// Slack elements are written before use (new_edge, new_face), so resize
+// leaves them unwritten (detail::UninitializedAllocator).
+template <class T> void grow_to(detail::GrowVector<T>& v, std::size_t n)
 {
     if (v.size() < n)
         v.resize(n);
@@ -73,17 +73,12 @@ void SurfaceMesh::grow_faces()
 
 Halfedge SurfaceMesh::new_edge(Vertex a, Vertex b)
 {
-    const std::uint32_t h = n_halfedges_;
-    if (std::size_t(h) + 2 > hto_.size())
-        grow_halfedges();
-    hto_[h] = b.idx;
-    hto_[h + 1] = a.idx;
+    const Halfedge e = new_edge_unlinked(a, b);
+    const std::uint32_t h = e.idx;
     hnext_[h] = hnext_[h + 1] = Halfedge::invalid_index;
     hprev_[h] = hprev_[h + 1] = Halfedge::invalid_index;
     hface_[h] = hface_[h + 1] = Face::invalid_index;
-    edel_[h >> 1] = 0;
-    n_halfedges_ = h + 2;
-    return Halfedge(h);
+    return e;
 }
 
 Face SurfaceMesh::new_face()
@@ -358,14 +353,15 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
     {
         v0 = add_vertex(p0);
     }
-    const Halfedge e0 = new_edge(v0, v1); // v0->v1
+    // Every next, prev and face of the new halfedges is set below.
+    const Halfedge e0 = new_edge_unlinked(v0, v1); // v0->v1
     Halfedge a_left;
 
     if (vl.is_valid())
     {
         // Face of hl (x_k, v1, vl) becomes (x_k, v0, vl) through a new edge
         // v0->vl; hl joins the re-created face (v0, v1, vl).
-        const Halfedge a = new_edge(v0, vl);
+        const Halfedge a = new_edge_unlinked(v0, vl);
         a_left = a;
         const Face fl = face(hl);
         set_next(prev(hl), a);
@@ -388,13 +384,14 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         // v0->v1 is a boundary halfedge, entered from the moved boundary edge.
         set_next(prev(hb), e0);
         set_next(e0, hb);
+        hface_[e0.idx] = Face::invalid_index;
     }
     const Halfedge ohr = hr.is_valid() ? opposite(hr) : Halfedge();
     if (vr.is_valid())
     {
         // Face of vr->v1 (vr, v1, x_1) becomes (vr, v0, x_1) through a new
         // edge vr->v0; vr->v1 joins the re-created face (v1, v0, vr).
-        const Halfedge b = new_edge(vr, v0);
+        const Halfedge b = new_edge_unlinked(vr, v0);
         const Face fr = face(ohr);
         set_next(prev(ohr), b);
         set_next(b, next(ohr));
@@ -418,6 +415,7 @@ Vertex SurfaceMesh::vertex_split(Vertex v1, Halfedge hl, Halfedge hr, const Eige
         const Halfedge after = moved == 0 ? a_left : hb;
         set_next(prev(after), oe0);
         set_next(oe0, after);
+        hface_[oe0.idx] = Face::invalid_index;
     }
 
     vhe_[v0.idx] = e0.idx;

@@ -15,7 +15,10 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace meshres {
@@ -34,6 +37,26 @@ struct Handle
     constexpr friend bool operator!=(Handle a, Handle b) { return a.idx != b.idx; }
     constexpr friend bool operator<(Handle a, Handle b) { return a.idx < b.idx; }
 };
+
+namespace detail {
+/// std::allocator whose value-initialisation (vector::resize) leaves a
+/// trivial element unwritten: the mesh grows its halfedge and face arrays a
+/// chunk at a time and writes every element before use, so zeroing the chunk
+/// first was wasted (about 3% of a replay's instructions, in memset).
+template <class T>
+struct UninitializedAllocator : std::allocator<T>
+{
+    template <class U> struct rebind { using other = UninitializedAllocator<U>; };
+    UninitializedAllocator() = default;
+    template <class U> UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+    template <class U> void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
+    template <class U, class... A> void construct(U* p, A&&... a)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
+};
+template <class T> using GrowVector = std::vector<T, UninitializedAllocator<T>>;
+} // namespace detail
 
 using Vertex = Handle<struct VertexTag>;
 using Halfedge = Handle<struct HalfedgeTag>;
@@ -184,6 +207,19 @@ public:
     bool is_valid(std::string* why = nullptr) const;
 
 private:
+    /// new_edge() without the invalid next, prev and face, for a caller that
+    /// sets all six (vertex_split: they were written twice).
+    Halfedge new_edge_unlinked(Vertex a, Vertex b)
+    {
+        const std::uint32_t h = n_halfedges_;
+        if (std::size_t(h) + 2 > hto_.size())
+            grow_halfedges();
+        hto_[h] = b.idx;
+        hto_[h + 1] = a.idx;
+        edel_[h >> 1] = 0;
+        n_halfedges_ = h + 2;
+        return Halfedge(h);
+    }
     void set_next(Halfedge h, Halfedge n)
     {
         hnext_[h.idx] = n.idx;
@@ -205,9 +241,10 @@ private:
     // n_faces_) elements and grow a chunk at a time (grow_halfedges,
     // grow_faces), so that a new edge is a few stores rather than eleven
     // push_backs: vertex splits are the reader's hottest operation.
-    std::vector<std::uint32_t> hto_, hnext_, hprev_, hface_;
-    std::vector<std::uint32_t> fhe_;
-    std::vector<std::uint8_t> vdel_, edel_, fdel_;
+    detail::GrowVector<std::uint32_t> hto_, hnext_, hprev_, hface_;
+    detail::GrowVector<std::uint32_t> fhe_;
+    std::vector<std::uint8_t> vdel_;
+    detail::GrowVector<std::uint8_t> edel_, fdel_;
     std::uint32_t n_halfedges_ = 0, n_faces_ = 0;
     void grow_halfedges();
     void grow_faces();
