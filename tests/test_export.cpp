@@ -313,12 +313,13 @@ TEST_SUITE("export")
             return;
         }
         const fs::path d = export_to("drc", "--format drc --no-bundle");
-        for (const auto& [k, c] : stream_levels(fandisk_stream())) {
+        for (const auto& level : stream_levels(fandisk_stream())) {
+            const auto& [k, c] = level;
             const fs::path drc = d / ("level_" + std::to_string(k) + ".drc");
             const fs::path ply = d / ("decoded_" + std::to_string(k) + ".ply");
             REQUIRE(shell("draco_decoder -i " + drc.string() + " -o " + ply.string(), d).code == 0);
             const IndexedMesh m = read_mesh(ply);
-            CAPTURE(k);
+            CAPTURE(level.first); // CAPTURE is a lambda: clang 14 cannot capture a binding
             CHECK(m.n_vertices() == c.vertices);
             CHECK(m.n_faces() == c.faces);
         }

@@ -55,9 +55,10 @@ TEST_SUITE("replay mesh")
         const std::pair<const char*, IndexedMesh> meshes[] = {{"terrain", gen::make_terrain(terrain)},
                                                               {"range image", gen::make_range_image(range)},
                                                               {"uneven sphere", gen::make_sphere(sphere)}};
-        for (const auto& [name, in] : meshes)
+        for (const auto& named : meshes)
         {
-            CAPTURE(std::string(name));
+            const auto& [name, in] = named;
+            CAPTURE(named.first); // CAPTURE is a lambda: clang 14 cannot capture a binding
             ReplayMesh m = quantized_replay_mesh(in, 14);
             std::size_t checked = 0, on_boundary = 0, mismatches = 0;
             for (std::uint32_t i = 0; i < m.mesh().vertices_size(); ++i)

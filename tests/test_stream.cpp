@@ -719,9 +719,13 @@ TEST_SUITE("stream")
         const double bits_plane = 8.0 * double(a.size()) / double(plane.levels[0].vertices);
         // Hybrid keeps equation 4 where a half-edge collapse would make thin
         // faces: its streams mix all three split modes.
-        for (const auto& [placement, at_most] :
+        // Not a structured binding: CAPTURE is a lambda, and clang 14 cannot
+        // capture those.
+        for (const auto& case_ :
              {std::pair{CollapsePlacement::endpoint, 0.9}, std::pair{CollapsePlacement::hybrid, 0.93}})
         {
+            const CollapsePlacement placement = case_.first;
+            const double at_most = case_.second;
             CAPTURE(int(placement));
             o.normalize.collapse.placement = placement;
             const Hierarchy h = build_hierarchy(m, o);
