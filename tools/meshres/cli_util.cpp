@@ -200,11 +200,11 @@ void add_placement_option(CLI::App& sub, std::string& value)
 
 CollapsePlacement parse_placement(const std::string& value)
 {
-    for (const auto& [name, placement] : placement_names())
+    const auto& names = placement_names();
+    for (const auto& [name, placement] : names)
         if (name == value)
             return placement;
     std::string expected;
-    const auto& names = placement_names();
     for (std::size_t i = 0; i < names.size(); ++i)
         expected += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i].first;
     throw InvalidArgument("--placement " + value + ": expected " + expected);
