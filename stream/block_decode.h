@@ -13,6 +13,8 @@
 namespace meshres::stream::detail {
 
 StreamInfo stream_info(const FileHeader& header);
+/// How the stream's records are coded (ReplayMesh::reset, RecordDecoder::open).
+RecordCoding record_coding(const StreamInfo& info);
 BlockInfo block_info(const BlockHeader& header, std::uint64_t offset, std::uint64_t first_record);
 
 /// Decodes a base block (checksum already verified) into `mesh`.

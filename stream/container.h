@@ -26,6 +26,7 @@ struct FileHeader
 
     bool quantized() const { return (flags & kFlagQuantized) != 0; }
     bool split_modes() const { return (flags & kFlagSplitModes) != 0; }
+    bool kept_by_equation4() const { return (flags & kFlagKeptByEquation4) != 0; }
     Quantization quantization() const;
 };
 

@@ -11,7 +11,7 @@ namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
 inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
-inline constexpr std::uint16_t kVersion = 7;
+inline constexpr std::uint16_t kVersion = 8;
 inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
 inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
 /// A reader refuses blocks that claim more than this once decompressed.
@@ -29,6 +29,7 @@ enum : std::uint16_t
 {
     kFlagQuantized = 1, ///< positions on a grid of 2^bits steps over the bounding box
     kFlagSplitModes = 2, ///< every vertex split carries a KeptVertex mode (hierarchies of half-edge collapses)
+    kFlagKeptByEquation4 = 4, ///< quantized: a mirrored split's kept vertex is predicted by inverting equation 4
 };
 inline constexpr int kMinQuantizationBits = 8;
 inline constexpr int kMaxQuantizationBits = 30;
@@ -67,7 +68,7 @@ enum RefinementSection : unsigned
     kSecWingRight,  ///< varint per vertex split
     kSecRingOther,  ///< varint per collapse and flip
     kSecNewPos,     ///< 3 buckets per vertex split: the new vertex
-    kSecKeptPos,    ///< 3 buckets per vertex split: the kept vertex
+    kSecKeptPos,    ///< mode bytes and 3 buckets per vertex split: the kept vertex
     kSecMovePos,    ///< 3 buckets per move
     kSecAlongNormal, ///< quantized streams: the last bucket of every position, the coordinate along its fan's normal
     kSecRawBits,    ///< the low bits of every bucket-coded value, in record order
@@ -75,10 +76,12 @@ enum RefinementSection : unsigned
 };
 
 /// The section of the k-th (0, 1, 2) stored bucket of a position whose own
-/// section is `own`: the third goes to kSecAlongNormal in a quantized stream.
-inline unsigned position_bucket_section(unsigned own, int k, bool quantized)
+/// section is `own`: the third goes to kSecAlongNormal in a quantized stream,
+/// except the kept vertex's when it is predicted by inverting equation 4
+/// (header flag bit 2), which leaves small residuals on every axis.
+inline unsigned position_bucket_section(unsigned own, int k, bool quantized, bool kept_by_equation4)
 {
-    return k == 2 && quantized ? unsigned(kSecAlongNormal) : own;
+    return k == 2 && quantized && !(own == kSecKeptPos && kept_by_equation4) ? unsigned(kSecAlongNormal) : own;
 }
 
 /// Sections of the base block's payload, in stored order.

@@ -27,8 +27,15 @@ StreamInfo stream_info(const FileHeader& h)
     s.bbox_max = Eigen::Vector3f(h.bbox_max[0], h.bbox_max[1], h.bbox_max[2]);
     s.quantization = h.quantization();
     s.split_modes = h.split_modes();
+    s.kept_by_equation4 = h.kept_by_equation4();
     s.cell_bits = h.cell_bits;
     return s;
+}
+
+RecordCoding record_coding(const StreamInfo& info)
+{
+    return RecordCoding{info.split_modes ? SplitPrediction::per_split : SplitPrediction::mirror,
+                        info.kept_by_equation4, info.cell_bits};
 }
 
 BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t first_record)
@@ -58,8 +65,7 @@ bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const 
         return false;
     try
     {
-        mesh.reset(base.mesh, base.grid, info.quantization,
-                   info.split_modes ? SplitPrediction::per_split : SplitPrediction::mirror, info.cell_bits);
+        mesh.reset(base.mesh, base.grid, info.quantization, record_coding(info));
     }
     catch (const InvalidArgument& e)
     {
@@ -163,7 +169,7 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
     {
         detail::RecordDecoder dec;
         if (!detail::unpack_sections(payload, b.stored_size, b.raw_size, kRefinementSections, sections_, why) ||
-            !dec.open(sections_, b.items, info_.quantization, info_.split_modes, why))
+            !dec.open(sections_, b.items, info_.quantization, detail::record_coding(info_), why))
             return error_ = where + why, false;
         // Each record is checked before it is applied, so a record that does
         // not fit (possible only in a crafted stream whose checksum still

@@ -179,7 +179,7 @@ void RecordEncoder::put_residuals(unsigned section, const ReplayMesh& m, const s
     {
         if (unsigned(std::bit_width(r[k])) > m.residual_max_bucket())
             throw InvalidArgument("stream: a position residual is out of range");
-        put_bucket(sec_[position_bucket_section(section, k, m.quantized())], raw_, r[k]);
+        put_bucket(sec_[position_bucket_section(section, k, m.quantized(), m.coding().kept_by_equation4)], raw_, r[k]);
     }
 }
 
@@ -221,13 +221,13 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
         SplitResiduals r;
         if (k == KeptVertex::shifted)
         {
-            m.residuals(pk, m.predict_kept(kept, pn, k, plane, interior), plane, now, r.kept);
+            m.residuals(pk, m.predict_kept(kept, pn, k, plane, il, ir), plane, now, r.kept);
             m.residuals(pn, m.predict_new(il, ir, k, pk), plane, pk, r.new_vertex);
             return r;
         }
         m.residuals(pn, m.predict_new(il, ir, k, now), plane, now, r.new_vertex);
         if (k == KeptVertex::mirrored)
-            m.residuals(pk, m.predict_kept(kept, pn, k, plane, interior), plane, now, r.kept);
+            m.residuals(pk, m.predict_kept(kept, pn, k, plane, il, ir), m.kept_plane(plane, k), now, r.kept);
         return r;
     };
     KeptVertex mode = KeptVertex::mirrored;
@@ -344,7 +344,7 @@ std::vector<std::string> RecordEncoder::take()
 }
 
 bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count, const Quantization& quantization,
-                         bool split_modes, std::string& why)
+                         const RecordCoding& coding, std::string& why)
 {
     if (s.size() != kRefinementSections)
         return why = "unexpected section count", false;
@@ -362,7 +362,8 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
     }
     residual_bucket_ = residual_max_bucket(quantization);
     quantized_ = quantization.enabled();
-    split_modes_ = split_modes;
+    split_modes_ = coding.prediction == SplitPrediction::per_split;
+    kept_by_equation4_ = coding.kept_by_equation4 && quantized_;
     remaining_ = count;
     prev_rank_ = 0;
     return true;
@@ -383,7 +384,7 @@ bool RecordDecoder::read(Fields& f, std::string& why)
     // only the third bucket's section can differ (position_bucket_section).
     auto residuals = [&](unsigned section, std::uint64_t* out) {
         ByteCursor& own = sec_[section];
-        ByteCursor& third = sec_[position_bucket_section(section, 2, quantized_)];
+        ByteCursor& third = sec_[position_bucket_section(section, 2, quantized_, kept_by_equation4_)];
         out[0] = get_bucket(own, raw_, residual_bucket_);
         out[1] = get_bucket(own, raw_, residual_bucket_);
         out[2] = get_bucket(third, raw_, residual_bucket_);
@@ -503,12 +504,13 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             ok = new_vertex(pk);
             break;
         case KeptVertex::shifted: // kept first (its prediction does not use the new vertex)
-            ok = m.from_residuals(m.predict_kept(v, pn, f.mode, plane, interior), f.res + 3, plane, now, pk) &&
+            ok = m.from_residuals(m.predict_kept(v, pn, f.mode, plane, il, ir), f.res + 3, plane, now, pk) &&
                  new_vertex(pk);
             break;
         case KeptVertex::mirrored:
             ok = new_vertex(now) &&
-                 m.from_residuals(m.predict_kept(v, pn, f.mode, plane, interior), f.res + 3, plane, now, pk);
+                 m.from_residuals(m.predict_kept(v, pn, f.mode, plane, il, ir), f.res + 3,
+                                  m.kept_plane(plane, f.mode), now, pk);
             break;
         }
         if (!ok)

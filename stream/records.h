@@ -95,9 +95,9 @@ public:
     /// Starts on a block's sections holding `count` records.
     /// \returns false (with `why`) if the sections cannot hold them.
     /// `quantization`: the stream's (residual range, along-normal section);
-    /// `split_modes`: each vertex split starts with a KeptVertex byte (ReplayMesh::split_modes).
+    /// `coding`: from the file header (record_coding()), as the ReplayMesh's.
     bool open(const std::vector<std::string>& sections, std::uint32_t count, const Quantization& quantization,
-              bool split_modes, std::string& why);
+              const RecordCoding& coding, std::string& why);
     std::uint32_t remaining() const { return remaining_; }
     /// Decodes the next record, checks it against `m` and applies it,
     /// journalling its undo when `journal` is given. On false (`why` says
@@ -125,6 +125,7 @@ private:
     unsigned residual_bucket_ = 0;
     bool quantized_ = false; // positions' last buckets in kSecAlongNormal
     bool split_modes_ = false;
+    bool kept_by_equation4_ = false; // the kept vertex's last bucket in kSecKeptPos
     std::uint32_t remaining_ = 0;
     std::int64_t prev_rank_ = 0;
 };

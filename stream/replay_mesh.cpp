@@ -8,6 +8,8 @@
 
 #include "core/error.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -105,10 +107,12 @@ bool position_from_residuals(const Quantization& q, const VertexPos& predicted, 
 }
 
 void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& q,
-                       SplitPrediction prediction, unsigned cell_bits)
+                       const RecordCoding& coding)
 {
+    const unsigned cell_bits = coding.cell_bits;
     quant_ = q;
-    prediction_ = prediction;
+    coding_ = coding;
+    coding_.kept_by_equation4 = coding.kept_by_equation4 && q.enabled();
     mesh_ = build_surface_mesh(base);
     next_id_ = std::uint32_t(mesh_.vertices_size());
     grid_.clear();
@@ -496,8 +500,173 @@ bool ReplayMesh::from_residuals(const VertexPos& predicted, const std::uint64_t 
     return true;
 }
 
+namespace {
+
+// The mirror image 2c − a of a split's new vertex a through c, moved back
+// along c's fan normal in the plane's two other coordinates by 3/4 of twice
+// a's offset along it: equation 4 put c off the chord's midpoint along the
+// surface normal, by about as much as a lies off c's tangent plane. With m =
+// (the slopes, 1 on the axis), normal to the plane z = c_z − Σ s_k (u_k −
+// c_k): h = (a − c)·m, and a's offset along the normal is h m / |m|².
+GridPoint shifted_mirror(const GridPoint& c, const GridPoint& a, const FanPlane& plane)
+{
+    GridPoint r = 2 * c - a;
+    if (plane.axis < 0)
+        return r;
+    const int z = plane.axis;
+    double h = double(a[z] - c[z]), m2 = 1.0;
+    for (const int k : kOtherAxes[z]) // increasing
+    {
+        h += plane.slope[k] * double(a[k] - c[k]);
+        m2 += plane.slope[k] * plane.slope[k];
+    }
+    const double shift = 1.5 * h / m2; // 3/4 of twice the offset, per unit of m
+    for (const int k : kOtherAxes[z])
+        r[k] += floor_to_int(plane.slope[k] * shift + 0.5);
+    return r;
+}
+
+// The star of the edge (a, g) that a vertex split of k restores, for
+// equation 4: the faces of the new vertex a (the fan from the right wing, or
+// the ring start, through the moving neighbours to the left wing, or the ring
+// end), those of the wings (a, g, left), (a, g, right), and the fan of g
+// (from the left wing, or the ring start, through the staying neighbours to
+// the right wing, or the ring end). The midpoint m = (a + g) / 2 lies off a
+// face's plane (unit normal n) by n·(m − p) for any corner p: n·(g − a) / 2 on
+// a's fan, 0 on the wings (which hold both a and g), n·(a − p) / 2 on g's fan
+// with p a ring corner. In double, the operations in a fixed order: every
+// build rounds the same way (-ffp-contract=off).
+class PlacementStar
+{
+public:
+    PlacementStar(const std::array<std::int32_t, 3>* grid, const std::uint32_t* ids, int n, int il, int ir,
+                  const GridPoint& a)
+        : grid_(grid), ids_(ids), n_(n)
+    {
+        for (int k = 0; k < 3; ++k)
+            a_[k] = double(a[k]);
+        // Chains of ring indices [first, last], clockwise; a boundary
+        // vertex's ring does not wrap.
+        const int fixed_first = ir >= 0 ? ir : 0, fixed_last = il >= 0 ? il : n - 1;
+        kept_first_ = il >= 0 ? il : 0;
+        kept_last_ = ir >= 0 ? ir : n - 1;
+        faces_ = (il >= 0) + (ir >= 0); // the wings: no offset, but in the mean
+        // a's fan: the sum of n nᵀ, as u uᵀ / |u|² (u = the cross product).
+        for (int i = fixed_first; i != fixed_last; i = next(i))
+        {
+            double p[3], q[3], u[3];
+            at(i, p);
+            at(next(i), q);
+            for (int k = 0; k < 3; ++k)
+            {
+                p[k] -= a_[k];
+                q[k] -= a_[k];
+            }
+            cross(p, q, u);
+            const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            if (!(uu > 0.0))
+                continue;
+            const double w[3] = {u[0] / uu, u[1] / uu, u[2] / uu};
+            fixed_[0] += w[0] * u[0];
+            fixed_[1] += w[0] * u[1];
+            fixed_[2] += w[0] * u[2];
+            fixed_[3] += w[1] * u[1];
+            fixed_[4] += w[1] * u[2];
+            fixed_[5] += w[2] * u[2];
+            ++faces_;
+        }
+    }
+
+    /// Twice the mean offset of the midpoint of (a, g) from the planes of
+    /// the star's faces with area: twice (midpoint − equation 4's point).
+    /// \pre gather_kept_fan() was called.
+    void twice_offset(const double g[3], double out[3]) const
+    {
+        const double d[3] = {g[0] - a_[0], g[1] - a_[1], g[2] - a_[2]};
+        double sum[3] = {fixed_[0] * d[0] + fixed_[1] * d[1] + fixed_[2] * d[2],
+                         fixed_[1] * d[0] + fixed_[3] * d[1] + fixed_[4] * d[2],
+                         fixed_[2] * d[0] + fixed_[4] * d[1] + fixed_[5] * d[2]};
+        int faces = faces_;
+        // Without branches: the faces are independent, so their divisions
+        // overlap (this loop is most of a split's decoding time).
+        const double* x = fan_;
+        const double* y = fan_ + fan_n_;
+        const double* z = fan_ + 2 * fan_n_;
+        const double* ax = fan_ + 3 * fan_n_;
+        const double* ay = fan_ + 4 * fan_n_;
+        const double* az = fan_ + 5 * fan_n_;
+        for (int j = 0; j + 1 < fan_n_; ++j)
+        {
+            const double ex = x[j] - g[0], ey = y[j] - g[1], ez = z[j] - g[2];
+            const double fx = x[j + 1] - g[0], fy = y[j + 1] - g[1], fz = z[j + 1] - g[2];
+            const double ux = ey * fz - ez * fy, uy = ez * fx - ex * fz, uz = ex * fy - ey * fx;
+            const double uu = ux * ux + uy * uy + uz * uz;
+            const bool area = uu > 0.0;
+            const double t = (ux * ax[j] + uy * ay[j] + uz * az[j]) / (area ? uu : 1.0);
+            const double w = area ? t : 0.0;
+            sum[0] += w * ux;
+            sum[1] += w * uy;
+            sum[2] += w * uz;
+            faces += area;
+        }
+        const double inv = faces ? 1.0 / double(faces) : 0.0;
+        for (int k = 0; k < 3; ++k)
+            out[k] = sum[k] * inv;
+    }
+
+    /// Copies g's fan chain (its ring corners and a minus each) into
+    /// `scratch` as arrays, for twice_offset().
+    void gather_kept_fan(std::vector<double>& scratch)
+    {
+        int m = 1;
+        for (int i = kept_first_; i != kept_last_; i = next(i))
+            ++m;
+        if (scratch.size() < 6 * std::size_t(m))
+            scratch.resize(6 * std::size_t(m));
+        fan_ = scratch.data();
+        fan_n_ = m;
+        for (int j = 0, i = kept_first_; j < m; ++j, i = next(i))
+        {
+            double p[3];
+            at(i, p);
+            for (int k = 0; k < 3; ++k)
+            {
+                scratch[std::size_t(k * m + j)] = p[k];
+                scratch[std::size_t((3 + k) * m + j)] = a_[k] - p[k];
+            }
+        }
+    }
+
+private:
+    int next(int i) const { return i + 1 == n_ ? 0 : i + 1; }
+    void at(int i, double out[3]) const
+    {
+        const auto& q = grid_[ids_[i]];
+        out[0] = double(q[0]);
+        out[1] = double(q[1]);
+        out[2] = double(q[2]);
+    }
+    static void cross(const double x[3], const double y[3], double out[3])
+    {
+        out[0] = x[1] * y[2] - x[2] * y[1];
+        out[1] = x[2] * y[0] - x[0] * y[2];
+        out[2] = x[0] * y[1] - x[1] * y[0];
+    }
+
+    const std::array<std::int32_t, 3>* grid_;
+    const std::uint32_t* ids_;
+    int n_;
+    double a_[3];
+    int kept_first_ = 0, kept_last_ = 0, faces_ = 0;
+    double fixed_[6] = {0, 0, 0, 0, 0, 0}; // a's fan: Σ n nᵀ (xx, xy, xz, yy, yz, zz)
+    const double* fan_ = nullptr;          // g's fan: x, y, z of its corners, then a − corner
+    int fan_n_ = 0;
+};
+
+} // namespace
+
 VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
-                                   bool interior_edge) const
+                                   int il, int ir) const
 {
     const VertexPos c = position(kept);
     if (mode != KeptVertex::mirrored)
@@ -508,24 +677,75 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
         r.p = (2.0 * c.p.cast<double>() - new_pos.p.cast<double>()).cast<float>();
         return r;
     }
-    r.q = 2 * c.q - new_pos.q;
-    if (plane.axis >= 0 && interior_edge)
+    const bool interior = il >= 0 && ir >= 0;
+    if (!coding_.kept_by_equation4)
     {
-        // With m = (the slopes, 1 on the axis), normal to the plane
-        // z = c_z − Σ s_k (u_k − c_k): h = (new − c)·m, and the new vertex's
-        // offset along the normal is h m / |m|². The axis coordinate is coded
-        // against the plane (residuals()), so only the other two shift.
-        const int z = plane.axis;
-        double h = double(new_pos.q[z] - c.q[z]), m2 = 1.0;
-        for (const int k : kOtherAxes[z]) // increasing
-        {
-            h += plane.slope[k] * double(new_pos.q[k] - c.q[k]);
-            m2 += plane.slope[k] * plane.slope[k];
-        }
-        const double shift = 1.5 * h / m2; // 3/4 of twice the offset, per unit of m
-        for (const int k : kOtherAxes[z])
-            r.q[k] += floor_to_int(plane.slope[k] * shift + 0.5);
+        r.q = interior ? shifted_mirror(c.q, new_pos.q, plane) : GridPoint(2 * c.q - new_pos.q);
+        return r; // grid only, as predict_new()'s
     }
+    // Equation 4 (Johnson & Hebert §2.4), inverted. The collapse put c at
+    // the mean projection of the midpoint of the new vertex a and the kept
+    // endpoint g onto the planes of their star (on a boundary edge, at the
+    // closest point of the edge to that), so g follows from c, a and g's
+    // faces. Fixed-point steps on the grid from a first guess, until the
+    // guess stays put or kInversionSteps times: measured on the shared
+    // meshes, 6-10 bits less per split than the mirror image 2c − a shifted
+    // along the fan's normal (stream_anatomy, FORMAT.md).
+    constexpr int kInversionSteps = 4;
+    const std::int64_t hi = quant_.max_coordinate();
+    const GridPoint mirror = 2 * c.q - new_pos.q;
+    GridPoint g = mirror;
+    if (interior && plane.axis >= 0)
+    {
+        // Interior: the first guess is the shifted mirror image, on the
+        // plane's axis at half the new vertex's height above c's tangent
+        // plane (the chord's ends lie on one side of it).
+        g = shifted_mirror(c.q, new_pos.q, plane);
+        const int z = plane.axis;
+        double height = double(c.q[z]) + 0.5 * double(new_pos.q[z] - c.q[z]);
+        for (const int k : kOtherAxes[z])
+            height -= plane.slope[k] * (double(g[k] - c.q[k]) - 0.5 * double(new_pos.q[k] - c.q[k]));
+        g[z] = floor_to_int(height + 0.5);
+    }
+    auto clamp_to_grid = [hi](GridPoint& p) {
+        for (int k = 0; k < 3; ++k)
+            p[k] = std::clamp<std::int64_t>(p[k], 0, hi); // where every position is: residuals stay in range
+    };
+    clamp_to_grid(g);
+    PlacementStar star(grid_.data(), ring_ids_.data() + ring_off_, int(ring_n_), il, ir, new_pos.q);
+    star.gather_kept_fan(placement_scratch_);
+    for (int step = 0; step < kInversionSteps; ++step)
+    {
+        const double gd[3] = {double(g[0]), double(g[1]), double(g[2])};
+        double off[3];
+        star.twice_offset(gd, off);
+        GridPoint next = mirror;
+        if (interior)
+            for (int k = 0; k < 3; ++k)
+                next[k] += floor_to_int(off[k] + 0.5);
+        else
+        {
+            // c = a + t (g − a), t of equation 4's point along the edge:
+            // 1/2 less the offset's share of the edge, so g = a + (c − a) / t.
+            double e[3], ee = 0, oe = 0;
+            for (int k = 0; k < 3; ++k)
+            {
+                e[k] = gd[k] - double(new_pos.q[k]);
+                ee += e[k] * e[k];
+                oe += off[k] * e[k];
+            }
+            const double t = ee > 0.0 ? 0.5 - 0.5 * oe / ee : 0.5;
+            if (!(t > 0.25 && t < 0.75))
+                break; // far from the midpoint: the mirror image is as good a guess
+            for (int k = 0; k < 3; ++k)
+                next[k] = new_pos.q[k] + floor_to_int(double(c.q[k] - new_pos.q[k]) / t + 0.5);
+        }
+        clamp_to_grid(next);
+        if (next == g)
+            break;
+        g = next;
+    }
+    r.q = g;
     return r; // grid only, as predict_new()'s
 }
 

@@ -76,6 +76,17 @@ enum class SplitPrediction : std::uint8_t
     per_split,
 };
 
+/// How a stream's records are coded, from its file header.
+struct RecordCoding
+{
+    SplitPrediction prediction = SplitPrediction::mirror;
+    /// Quantized: a mirrored split's kept vertex is predicted by inverting
+    /// equation 4 (header flag bit 2), else as the mirror image.
+    bool kept_by_equation4 = false;
+    /// VertexCells; 0 unless quantized.
+    unsigned cell_bits = 0;
+};
+
 /// The tangent plane of a vertex's fan in a quantized stream, for positions
 /// whose offset from their prediction lies in it (relaxation moves, a kept
 /// vertex that slides, a new vertex an edge away from its kept one): the grid
@@ -92,10 +103,10 @@ class ReplayMesh
 public:
     /// Starts from the base mesh. \pre `grid` holds one in-range point per
     /// base vertex when `quantization` is enabled (positions follow from it);
-    /// cell_bits (VertexCells) is 0 unless it is.
+    /// coding.cell_bits is 0 and coding.kept_by_equation4 false unless it is.
     /// \throws InvalidArgument when the base is not a manifold mesh.
     void reset(const IndexedMesh& base, const std::vector<GridPoint>& grid, const Quantization& quantization,
-               SplitPrediction prediction, unsigned cell_bits);
+               const RecordCoding& coding);
 
     /// Room for this many more vertex splits, so that replay does not
     /// reallocate (and copy) the mesh arrays as it grows.
@@ -160,7 +171,9 @@ public:
     void undo(const UndoEntry& entry);
 
     /// Whether vertex splits carry a KeptVertex mode.
-    bool split_modes() const { return prediction_ == SplitPrediction::per_split; }
+    bool split_modes() const { return coding_.prediction == SplitPrediction::per_split; }
+    /// What reset() was given (kept_by_equation4 false in a lossless stream).
+    const RecordCoding& coding() const { return coding_; }
     /// What a split without a mode byte does to its kept vertex. The
     /// normalizer keeps a boundary endpoint where it is when it collapses an
     /// interior edge (equation 4 applies between interior vertices and along
@@ -182,16 +195,23 @@ public:
     VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
     /// The prediction of kept's position after a split: (stays, shifted)
     /// where it is; (mirrored) the mirror image of the new vertex through
-    /// kept's current position c. In a quantized stream with a fan plane and
-    /// both wings (an interior edge), the mirror image is shifted by 3/4 of
-    /// twice the new vertex's offset along the plane's normal: equation 4 put
-    /// c off the chord's midpoint along the surface normal, by about the
-    /// amount the new vertex lies off c's tangent plane. Measured best
-    /// (stream_anatomy, FORMAT.md).
+    /// kept's current position c. In a quantized stream with both wings (at
+    /// ring indices il and ir of the ring last computed: an interior edge),
+    /// the kept endpoint g for which equation 4 would have placed the
+    /// collapse at c, found by fixed-point steps from the mirror image
+    /// (FORMAT.md); its residuals are then coded without the fan plane
+    /// (kept_plane()).
     /// In a quantized stream both predictions hold grid coordinates only
     /// (`p` is zero): residuals and decoded positions follow from `q`.
-    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane,
-                           bool interior_edge) const;
+    VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane, int il,
+                           int ir) const;
+    /// The plane kept's residuals are coded against: none when
+    /// predict_kept() inverted equation 4 (its prediction is then good on
+    /// every axis), else `plane`.
+    FanPlane kept_plane(const FanPlane& plane, KeptVertex mode) const
+    {
+        return coding_.kept_by_equation4 && mode == KeptVertex::mirrored ? FanPlane{} : plane;
+    }
 
     /// The vertex numbers of the ring last computed, in ring order.
     std::span<const std::uint32_t> ring_ids() const { return {ring_ids_.data() + ring_off_, ring_n_}; }
@@ -225,7 +245,7 @@ private:
 
     SurfaceMesh mesh_;
     Quantization quant_;
-    SplitPrediction prediction_ = SplitPrediction::mirror;
+    RecordCoding coding_;
     std::vector<std::array<std::int32_t, 3>> grid_;
     std::uint32_t next_id_ = 0;
     VertexCells cells_;
@@ -235,6 +255,7 @@ private:
     std::int64_t ring_sum_[3] = {0, 0, 0};     // quantized: the last ring's grid coordinate sums
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
     bool ring_sums_ = false;                   // whether they belong to the last ring
+    mutable std::vector<double> placement_scratch_; // predict_kept(): the kept vertex's fan
 };
 
 } // namespace meshres::stream::detail

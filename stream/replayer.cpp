@@ -140,7 +140,7 @@ bool Replayer::open_block(std::size_t b, std::uint64_t record)
                                      why))
             return error_ = where + why, false;
     }
-    if (!decoder_.open(sections_, h.items, info_.quantization, info_.split_modes, why))
+    if (!decoder_.open(sections_, h.items, info_.quantization, detail::record_coding(info_), why))
         return error_ = where + why, false;
     open_ = b;
     for (std::uint64_t r = info.first_record; r < record; ++r)

@@ -16,6 +16,20 @@
 
 namespace meshres::stream {
 
+/// How a quantized stream predicts the kept vertex of a vertex split that
+/// undoes an equation-4 collapse (file header flag bit 2). Measured on the
+/// shared meshes at 14 bits (README): `equation4` makes the levels 13-25%
+/// smaller than `mirror`, and replay about a third slower.
+enum class KeptPrediction : std::uint8_t
+{
+    /// The endpoint for which equation 4 puts the collapsed vertex where it
+    /// is, found by fixed-point steps (stream/FORMAT.md).
+    equation4,
+    /// The mirror image of the new vertex, shifted along the fan's normal:
+    /// the fastest replay.
+    mirror,
+};
+
 struct WriteOptions
 {
     std::uint32_t records_per_block = 4096; ///< a block also ends at every level boundary
@@ -30,6 +44,9 @@ struct WriteOptions
     /// vertices, where cells keep a tile's ranks consecutive). The format
     /// is the same either way.
     std::size_t tile_vertices = 0;
+    /// Quantized streams: how a vertex split that undoes an equation-4
+    /// collapse predicts its kept vertex (KeptPrediction).
+    KeptPrediction kept_prediction = KeptPrediction::equation4;
     /// Quantized streams: records name vertices by their rank in cells of
     /// 2^cell_bits grid steps per axis (stream/vertex_cells.h), 0..5 (0: by
     /// vertex number); −1: chosen by the size of the largest state (0 up to
@@ -68,6 +85,9 @@ struct StreamInfo
     /// or shifted (a hierarchy of mostly half-edge collapses,
     /// CollapsePlacement::endpoint); else every one is mirrored.
     bool split_modes = false;
+    /// Quantized: kept vertices are predicted by inverting equation 4
+    /// (KeptPrediction::equation4), else by the mirror image.
+    bool kept_by_equation4 = false;
     /// Records name their first vertex by rank in cells of 2^cell_bits grid
     /// steps per axis (stream/vertex_cells.h); 0: by vertex number.
     unsigned cell_bits = 0;

@@ -99,6 +99,11 @@ public:
         if (opt_.quantize_bits)
         {
             fh.flags = kFlagQuantized;
+            if (opt_.kept_prediction == KeptPrediction::equation4)
+            {
+                fh.flags |= kFlagKeptByEquation4;
+                kept_by_equation4_ = true;
+            }
             fh.quantization_bits = std::uint8_t(opt_.quantize_bits);
             fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? unsigned(opt_.cell_bits)
                                                             : cell_bits_for(largest_state(), opt_.tile_vertices));
@@ -219,7 +224,7 @@ private:
         for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
             if (compact[v] != Vertex::invalid_index)
                 to_reader_[v] = reader_id[compact[v]];
-        reader_.reset(decoded.mesh, decoded.grid, quant_, prediction_, cell_bits_);
+        reader_.reset(decoded.mesh, decoded.grid, quant_, detail::RecordCoding{prediction_, kept_by_equation4_, cell_bits_});
         block(BlockKind::base, true, std::uint16_t(coarsest), sections, std::uint32_t(decoded.mesh.n_vertices()),
               std::uint32_t(decoded.mesh.n_faces()), exact_state(reader_.mesh(), level_error(coarsest)));
     }
@@ -439,6 +444,7 @@ private:
     Quantization quant_;
     unsigned cell_bits_ = 0; // VertexCells
     detail::SplitPrediction prediction_ = detail::SplitPrediction::mirror;
+    bool kept_by_equation4_ = false;
     float snap_error_ = 0;
     SurfaceMesh run_;                      // builder handles, for scheduling
     std::vector<std::uint32_t> to_reader_; // builder handle -> reader number

@@ -12,7 +12,8 @@ namespace meshres::stream::detail {
 
 // The base mesh snapped to the grid of `q` (none when disabled), as a reader
 // starts from it.
-inline ReplayMesh replay_mesh_on_grid(const IndexedMesh& in, const Quantization& q, SplitPrediction prediction)
+inline ReplayMesh replay_mesh_on_grid(const IndexedMesh& in, const Quantization& q, SplitPrediction prediction,
+                                      bool kept_by_equation4 = true)
 {
     IndexedMesh base = in;
     std::vector<GridPoint> grid;
@@ -23,7 +24,7 @@ inline ReplayMesh replay_mesh_on_grid(const IndexedMesh& in, const Quantization&
         p = q.snap(p);
     }
     ReplayMesh m;
-    m.reset(base, grid, q, prediction, q.enabled() ? 4 : 0);
+    m.reset(base, grid, q, RecordCoding{prediction, kept_by_equation4 && q.enabled(), q.enabled() ? 4u : 0u});
     return m;
 }
 

@@ -188,6 +188,30 @@ TEST_SUITE("cli")
                     .code == 0);
         CHECK(fs::file_size(d / "h.mrs") < fs::file_size(mrs));
         CHECK(run("info " + (d / "h.mrs").string() + " --json", d).out.find("\"split_modes\": true") != std::string::npos);
+        // quantized: kept vertices by equation 4 inverted (the default) or,
+        // --fast-replay, by the mirror image: a larger stream, the same states
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "q.mrs").string() + " --levels 3 --quantize 14 -q", d)
+                    .code == 0);
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "f.mrs").string() +
+                        " --levels 3 --quantize 14 --fast-replay -q",
+                    d)
+                    .code == 0);
+        CHECK(fs::file_size(d / "q.mrs") < fs::file_size(d / "f.mrs"));
+        CHECK(run("info " + (d / "q.mrs").string() + " --json", d).out.find("\"kept_prediction\": \"equation4\"") !=
+              std::string::npos);
+        CHECK(run("info " + (d / "f.mrs").string() + " --json", d).out.find("\"kept_prediction\": \"mirror\"") !=
+              std::string::npos);
+        CHECK(run("info " + (d / "f.mrs").string(), d).out.find("--fast-replay") != std::string::npos);
+        REQUIRE(run("extract " + (d / "q.mrs").string() + " -o " + (d / "q.ply").string() + " --level 1 -q", d).code ==
+                0);
+        REQUIRE(run("extract " + (d / "f.mrs").string() + " -o " + (d / "f.ply").string() + " --level 1 -q", d).code ==
+                0);
+        CHECK(slurp(d / "q.ply") == slurp(d / "f.ply"));
+        const Result fast_lossless =
+            run("build " + sample.string() + " -o " + (d / "fl.mrs").string() + " --fast-replay -q", d);
+        CHECK(fast_lossless.code != 0);
+        CHECK(fast_lossless.err.find("--quantize") != std::string::npos);
+        CHECK(!fs::exists(d / "fl.mrs"));
         const Result sideways =
             run("build " + sample.string() + " -o " + (d / "x.mrs").string() + " --placement sideways -q", d);
         CHECK(sideways.code != 0);

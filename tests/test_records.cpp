@@ -147,7 +147,7 @@ TEST_SUITE("stream")
                 CHECK(sections[kSecWingLeft][0] == 0); // the nearest neighbour
                 RecordDecoder dec;
                 std::string why;
-                REQUIRE(dec.open(sections, 1, writer.quantization(), false, why));
+                REQUIRE(dec.open(sections, 1, writer.quantization(), writer.coding(), why));
                 REQUIRE_MESSAGE(dec.apply(reader, nullptr, why), why);
                 CHECK(dec.consumed_exactly());
                 // The same mesh, vertex for vertex: the reader numbers as the writer did.

@@ -4,6 +4,8 @@
 // normal of the ring, computed here from the grid points, on closed meshes
 // and on boundary vertices, whose polygon passes through the vertex itself.
 
+#include "core/normalize/shape_change.h"
+#include "core/surface_mesh.h"
 #include "stream/replay_mesh.h"
 #include "tests/replay_mesh_on_grid.h"
 #include "tools/generators/generators.h"
@@ -133,13 +135,14 @@ TEST_SUITE("replay mesh")
             auto [lo, hi] = position_bounds(fan.positions);
             lo = lo.cwiseMin(new_p).cwiseMin(kept_p);
             hi = hi.cwiseMax(new_p).cwiseMax(kept_p);
-            ReplayMesh m = replay_mesh_on_grid(fan, Quantization::over_box(14, lo, hi), SplitPrediction::mirror);
+            // build --fast-replay: the mirror image, not equation 4 inverted.
+            ReplayMesh m = replay_mesh_on_grid(fan, Quantization::over_box(14, lo, hi), SplitPrediction::mirror, false);
             m.ring(Vertex(0));
             const FanPlane plane = m.fan_plane();
             REQUIRE(plane.axis >= 0);
             const VertexPos pn = m.storable(new_p), pk = m.storable(kept_p), pc = m.position(Vertex(0));
             const GridPoint mirror = 2 * pc.q - pn.q;
-            const GridPoint shifted = m.predict_kept(Vertex(0), pn, KeptVertex::mirrored, plane, true).q;
+            const GridPoint shifted = m.predict_kept(Vertex(0), pn, KeptVertex::mirrored, plane, 0, 3).q;
             // The plane's axis coordinate is coded against the plane, not the prediction.
             double miss[2] = {0, 0};
             for (int k = 0; k < 3; ++k)
@@ -157,13 +160,116 @@ TEST_SUITE("replay mesh")
             miss_shifted += std::sqrt(miss[1]);
             ++fans;
             // Without both wings (a boundary edge) the prediction stays the mirror image.
-            CHECK(m.predict_kept(Vertex(0), pn, KeptVertex::mirrored, plane, false).q == mirror);
+            CHECK(m.predict_kept(Vertex(0), pn, KeptVertex::mirrored, plane, -1, 3).q == mirror);
         }
         MESSAGE("in-plane miss of the kept vertex, mean over " << fans << " curved fans, grid steps: mirror "
                                                                 << miss_mirror / fans << ", shifted " << miss_shifted / fans);
         // The shift takes 3/4 of the sagitta's in-plane part away: expect about a quarter left.
         CHECK(miss_shifted < 0.4 * miss_mirror);
         CHECK(miss_mirror / fans > 50.0); // the fans are curved enough to tell
+    }
+
+    TEST_CASE("a mirrored kept vertex is predicted by inverting equation 4, within a few grid steps")
+    {
+        // The normalizer's own equation-4 collapse (evaluate_collapse) of an
+        // edge (a, b) whose star is a ring of 8 on a unit sphere (or, every
+        // fourth trial, on its tangent plane), turned every way, with the
+        // edge and the ring jittered. The split that undoes it knows c (the
+        // collapse's point), a (the new vertex) and the ring: inverting
+        // equation 4 must find b to within grid rounding where the mirror
+        // image, even shifted along the normal, misses by the sagitta.
+        std::mt19937_64 rng(5);
+        std::normal_distribution<double> gauss;
+        std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+        auto unit = [&] {
+            Eigen::Vector3d v(gauss(rng), gauss(rng), gauss(rng));
+            return Eigen::Vector3d(v.normalized());
+        };
+        int bits_inverted = 0, bits_mirror = 0, collapses = 0, within_two = 0;
+        for (int trial = 0; trial < 200; ++trial)
+        {
+            const bool flat = trial % 4 == 0;
+            const Eigen::Vector3d c0 = unit();
+            const Eigen::Vector3d t1 = c0.cross(unit()).normalized(), t2 = c0.cross(t1);
+            auto at = [&](double x, double y) -> Eigen::Vector3d {
+                const Eigen::Vector3d in_plane = c0 + x * t1 + y * t2;
+                return flat ? in_plane : Eigen::Vector3d(in_plane.normalized());
+            };
+            const double d = 0.08 * (1.0 + 0.3 * jitter(rng));
+            IndexedMesh star;
+            star.positions.push_back(at(-d, 0.02 * jitter(rng)).cast<float>()); // a
+            star.positions.push_back(at(d, 0.02 * jitter(rng)).cast<float>());  // b
+            for (int j = 0; j < 8; ++j)
+            {
+                const double theta = j * M_PI / 4 + 0.1 * jitter(rng), rho = 0.2 * (1.0 + 0.15 * jitter(rng));
+                star.positions.push_back(at(rho * std::cos(theta), rho * std::sin(theta)).cast<float>());
+            }
+            auto r = [](int j) { return std::uint32_t(2 + (j % 8)); };
+            for (int j = 2; j < 6; ++j)
+                star.triangles.push_back({0, r(j), r(j + 1)}); // a's fan: ring 2..6
+            for (int j = 6; j < 10; ++j)
+                star.triangles.push_back({1, r(j), r(j + 1)}); // b's fan: ring 6..10 (2)
+            star.triangles.push_back({0, 1, r(2)});             // the wings
+            star.triangles.push_back({1, 0, r(6)});
+            const SurfaceMesh before = build_surface_mesh(star);
+            const Halfedge ab = before.find_halfedge(Vertex(0), Vertex(1));
+            REQUIRE(ab.is_valid());
+            ShapeChangeScratch scratch;
+            const CollapseCandidate cand = evaluate_collapse(before, SurfaceMesh::edge(ab), CollapseRules{}, scratch);
+            if (!cand.ok)
+                continue;
+            // The collapsed fan, on a 12-bit grid over the sphere's box: the
+            // edge spans about 300 grid steps, as coarse levels' edges do.
+            IndexedMesh fan;
+            fan.positions.push_back(cand.position);
+            for (int j = 0; j < 8; ++j)
+                fan.positions.push_back(star.positions[r(j)]);
+            for (std::uint32_t j = 0; j < 8; ++j)
+                fan.triangles.push_back({0, 1 + j, 1 + (j + 1) % 8});
+            const Quantization q = Quantization::over_box(12, Eigen::Vector3f::Constant(-1.5f), Eigen::Vector3f::Constant(1.5f));
+            ReplayMesh inverted = replay_mesh_on_grid(fan, q, SplitPrediction::mirror, true),
+                       mirrored = replay_mesh_on_grid(fan, q, SplitPrediction::mirror, false);
+            // a's side of the ring: the new vertex takes kept's edges after
+            // the right wing (ring vertex 6) and before the left (ring 2).
+            const auto ring = inverted.ring(Vertex(0));
+            mirrored.ring(Vertex(0));
+            int il = -1, ir = -1;
+            for (std::size_t i = 0; i < ring.size(); ++i)
+            {
+                const Vertex w = inverted.mesh().to_vertex(ring[i]);
+                il = w == Vertex(1 + 2) ? int(i) : il;
+                ir = w == Vertex(1 + 6) ? int(i) : ir;
+            }
+            REQUIRE((il >= 0 && ir >= 0));
+            const FanPlane plane = inverted.fan_plane();
+            REQUIRE(plane.axis >= 0);
+            const VertexPos pa = inverted.storable(star.positions[0]), pb = inverted.storable(star.positions[1]);
+            const GridPoint g = inverted.predict_kept(Vertex(0), pa, KeptVertex::mirrored, plane, il, ir).q;
+            const GridPoint m = mirrored.predict_kept(Vertex(0), pa, KeptVertex::mirrored, plane, il, ir).q;
+            // What each codes (kept_plane: the inverted prediction on all
+            // three axes, the mirror image with the plane's axis against the
+            // plane), in bucket bits: the bit length of each residual.
+            CHECK(inverted.kept_plane(plane, KeptVertex::mirrored).axis < 0);
+            CHECK(mirrored.kept_plane(plane, KeptVertex::mirrored).axis == plane.axis);
+            const VertexPos pc = inverted.position(Vertex(0));
+            std::uint64_t res_inverted[3], res_mirror[3];
+            inverted.residuals(pb, VertexPos{g, {}}, inverted.kept_plane(plane, KeptVertex::mirrored), pc, res_inverted);
+            mirrored.residuals(pb, VertexPos{m, {}}, mirrored.kept_plane(plane, KeptVertex::mirrored), pc, res_mirror);
+            for (int k = 0; k < 3; ++k)
+            {
+                bits_inverted += std::bit_width(res_inverted[k]);
+                bits_mirror += std::bit_width(res_mirror[k]);
+            }
+            within_two += (pb.q - g).cwiseAbs().maxCoeff() <= 2;
+            ++collapses;
+        }
+        MESSAGE("kept vertex residuals, mean bucket bits over " << collapses << " collapses: equation 4 inverted "
+                                                                << double(bits_inverted) / collapses << ", mirror image "
+                                                                << double(bits_mirror) / collapses
+                                                                << "; within 2 grid steps on every axis: " << within_two);
+        REQUIRE(collapses >= 150);
+        CHECK(within_two >= 0.9 * collapses);
+        CHECK(bits_inverted < 0.6 * bits_mirror);
     }
 
     TEST_CASE("without mode bytes, a split of an interior edge at a boundary vertex keeps that vertex in place")

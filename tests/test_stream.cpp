@@ -215,20 +215,26 @@ TEST_SUITE("stream")
             int bits;
             std::size_t tile;
             int cell_bits;
+            stream::KeptPrediction kept = stream::KeptPrediction::equation4;
         };
+        constexpr auto mirror = stream::KeptPrediction::mirror; // build --fast-replay
         for (const Config c : {Config{8, 0, -1}, Config{14, 0, -1}, Config{30, 0, -1}, Config{14, 256, -1},
-                               Config{14, 0, 3}, Config{14, 256, 3}, Config{30, 256, 5}, Config{8, 0, 1}})
+                               Config{14, 0, 3}, Config{14, 256, 3}, Config{30, 256, 5}, Config{8, 0, 1},
+                               Config{8, 0, -1, mirror}, Config{14, 0, -1, mirror}, Config{30, 256, 5, mirror}})
         {
             CAPTURE(c.bits);
             CAPTURE(c.tile);
             CAPTURE(c.cell_bits);
+            CAPTURE(int(c.kept));
             stream::WriteOptions wo = quantized(c.bits, 4096, c.cell_bits);
             wo.tile_vertices = c.tile;
+            wo.kept_prediction = c.kept;
             const std::string bytes = stream::encode(h, wo);
             CHECK(bytes == stream::encode(h, wo));
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
             REQUIRE(full.complete());
+            CHECK(full.info().kept_by_equation4 == (c.kept == stream::KeptPrediction::equation4));
             const stream::Quantization& q = full.info().quantization;
             REQUIRE(q.bits == c.bits);
             if (c.cell_bits >= 0)
@@ -257,7 +263,7 @@ TEST_SUITE("stream")
                 CHECK(worst <= 0.5 * q.step * (1 + 1e-9));
             }
             if (c.bits == 14 && c.tile == 0 && c.cell_bits < 0)
-                MESSAGE("fandisk, 14 bits: " << bytes.size() << " bytes, "
+                MESSAGE("fandisk, 14 bits, kept prediction " << int(c.kept) << ": " << bytes.size() << " bytes, "
                                              << 8.0 * double(bytes.size()) / double(m.n_vertices())
                                              << " bits per input vertex; lossless: " << stream::encode(h).size()
                                              << " bytes");
@@ -266,8 +272,14 @@ TEST_SUITE("stream")
         CHECK_THROWS_AS(stream::encode(h, quantized(31)), InvalidArgument);
         CHECK_THROWS_AS(stream::encode(h, quantized(14, 4096, 6)), InvalidArgument);
         CHECK_THROWS_AS(stream::encode(h, quantized(14, 4096, -2)), InvalidArgument);
-        // Lossless streams name vertices by number whatever cell_bits says.
+        // Lossless streams name vertices by number whatever cell_bits says,
+        // and predict kept vertices by the mirror image whatever
+        // kept_prediction says (the flag is for quantized streams only).
         CHECK(stream::encode(h, quantized(0, 4096, 3)) == stream::encode(h));
+        stream::WriteOptions lossless_mirror;
+        lossless_mirror.kept_prediction = stream::KeptPrediction::mirror;
+        CHECK(stream::encode(h, lossless_mirror) == stream::encode(h));
+        CHECK_FALSE(decode(stream::encode(h), stream::encode(h).size()).info().kept_by_equation4);
     }
 
     TEST_CASE("prefixes decode to states the full stream passes through, further as they grow")
@@ -380,6 +392,24 @@ TEST_SUITE("stream")
                     CHECK_THROWS_AS(stream::Replayer{other}, InputError);
                 }
                 else if (d.has_mesh()) // other ranks: records that do not fit, or another valid mesh
+                    CHECK(d.mesh().is_valid());
+            }
+            // the kept-prediction flag toggled, with a valid checksum: refused
+            // on a lossless stream; on a quantized one, records predicted
+            // the other way (an error, or another valid mesh)
+            {
+                std::string other = good;
+                other[6] = char(other[6] ^ stream::kFlagKeptByEquation4);
+                const std::uint64_t sum = XXH64(other.data(), 56, 0);
+                std::memcpy(other.data() + 56, &sum, 8);
+                stream::Decoder d = decode(other, other.size());
+                d.finish();
+                if (bits == 0)
+                {
+                    CHECK(d.error().find("unsupported stream flags") != std::string::npos);
+                    CHECK_THROWS_AS(stream::Replayer{other}, InputError);
+                }
+                else if (d.has_mesh())
                     CHECK(d.mesh().is_valid());
             }
             // a block claiming a huge uncompressed size, checksum made valid
@@ -716,7 +746,20 @@ TEST_SUITE("stream")
         levels_only.down_to_input = false;
         const std::string a = stream::encode(plane, levels_only);
         CHECK_FALSE(decode(a, a.size()).info().split_modes);
-        const double bits_plane = 8.0 * double(a.size()) / double(plane.levels[0].vertices);
+        // Kept vertices as mirror images (build --fast-replay), as streams
+        // coded them before equation 4 was inverted: half-edge collapses
+        // were then the way to a small stream; inverting equation 4 takes
+        // most of their advantage.
+        stream::WriteOptions mirror_levels = levels_only;
+        mirror_levels.kept_prediction = stream::KeptPrediction::mirror;
+        const std::string a_mirror = stream::encode(plane, mirror_levels);
+        CHECK_FALSE(decode(a_mirror, a_mirror.size()).info().kept_by_equation4);
+        CHECK(decode(a, a.size()).info().kept_by_equation4);
+        const double bits_plane = 8.0 * double(a_mirror.size()) / double(plane.levels[0].vertices);
+        const double bits_inverted = 8.0 * double(a.size()) / double(plane.levels[0].vertices);
+        MESSAGE("fandisk levels at 14 bits, equation 4: " << bits_plane << " bits per level-0 vertex with mirrored "
+                                                          << "kept vertices, " << bits_inverted << " inverted");
+        CHECK(bits_inverted < 0.95 * bits_plane);
         // Hybrid keeps equation 4 where a half-edge collapse would make thin
         // faces: its streams mix all three split modes.
         // Not a structured binding: CAPTURE is a lambda, and clang 14 cannot
@@ -751,9 +794,11 @@ TEST_SUITE("stream")
             // vertex costs next to nothing, the new one a little less than before.
             const std::string b = stream::encode(h, levels_only);
             const double bits_half = 8.0 * double(b.size()) / double(h.levels[0].vertices);
-            MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4, "
-                                                  << bits_half << " with placement " << int(placement));
+            MESSAGE("fandisk levels at 14 bits: " << bits_plane << " bits per level-0 vertex with equation 4 "
+                                                  << "(mirrored kept vertices), " << bits_half << " with placement "
+                                                  << int(placement));
             CHECK(bits_half < at_most * bits_plane);
+            CHECK(bits_half < 1.05 * bits_inverted); // and they stay at most a little larger than equation 4's
         }
     }
 

@@ -162,10 +162,14 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
     stream::WriteOptions wt = wq;
     wt.tile_vertices = 4096;
     const std::string tiled_q14 = stream::encode(h, wt);
+    // build --fast-replay: kept vertices by the mirror image, not equation 4.
+    stream::WriteOptions wf = wq, wlf = wl;
+    wf.kept_prediction = wlf.kept_prediction = stream::KeptPrediction::mirror;
+    const std::string fast_q14 = stream::encode(h, wf), levels_fast = stream::encode(h, wlf);
     const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
     std::vector<std::uint64_t> records;
-    const std::vector<double> rates = replay_rates({&lossless, &q14, &tiled_q14}, repeat, records);
-    const double rate_lossless = rates[0], rate_q14 = rates[1], rate_tiled = rates[2];
+    const std::vector<double> rates = replay_rates({&lossless, &q14, &tiled_q14, &fast_q14}, repeat, records);
+    const double rate_lossless = rates[0], rate_q14 = rates[1], rate_tiled = rates[2], rate_fast = rates[3];
     const std::uint64_t records_q14 = records[1];
 
     // Extract level 0 from the file, next to reading it from binary PLY.
@@ -193,12 +197,13 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
     auto bits = [&](double bytes) { return 8.0 * bytes / v; };
     auto ratio = [](std::size_t a, long b) { return b > 0 ? double(a) / double(b) : -1.0; };
     std::printf("%-37s %8zu %3zu %7.3f %7.3f %9zu %7.1f %8zu %6.1f %8ld %6.1f %5.2f %8zu %8ld %5.2f %8llu %9.2e "
-                "%9.2e %8zu %9.2e %8.4f %8.4f %7.3f %6.2f\n",
+                "%9.2e %8zu %9.2e %8zu %5.2f %9.2e %8.4f %8.4f %7.3f %6.2f\n",
                 name.c_str(), in.n_faces(), h.levels.size(), t_build, t_encode + t_encode_q, lossless.size(),
                 bits(double(lossless.size())), q14.size(), bits(double(q14.size())), drc,
                 drc > 0 ? bits(double(drc)) : -1.0, ratio(q14.size(), drc), levels_q14.size(), drc_level0,
                 ratio(levels_q14.size(), drc_level0), (unsigned long long)records_q14, rate_lossless, rate_q14,
-                tiled_q14.size(), rate_tiled, t_level0, t_ply, t_pass, (t_build + t_encode_q) / t_pass);
+                tiled_q14.size(), rate_tiled, fast_q14.size(), ratio(levels_fast.size(), drc_level0), rate_fast,
+                t_level0, t_ply, t_pass, (t_build + t_encode_q) / t_pass);
     std::fflush(stdout);
 }
 
@@ -257,14 +262,17 @@ int main(int argc, char** argv)
     std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
-                "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; level0_s = open .mrs + replay to "
+                "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; q14f = --quantize 14 --fast-replay "
+                "(its ratio: the levels alone to drc_L0_B); level0_s = open .mrs + replay to "
                 "level 0; ply_s = read level 0 from binary PLY; pass_s = one normalize pass with level 0's options; "
                 "build/pass = (build_s + the 14-bit encode) / pass_s\n",
                 opt.levels, opt.rounds);
-    std::printf("%-37s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %8s %7s %6s\n", "mesh",
+    std::printf("%-37s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %5s %9s %8s %8s %7s "
+                "%6s\n",
+                "mesh",
                 "tris", "lev", "build_s", "enc_s", "lossless", "bits/v", "q14_B", "bits/v", "draco_B", "bits/v",
                 "ratio", "lev_q14_B", "drc_L0_B", "ratio", "records", "rec/s", "rec/s q14", "q14t_B", "rec/s q14t",
-                "level0_s", "ply_s", "pass_s", "b/pass");
+                "q14f_B", "ratio", "rec/s q14f", "level0_s", "ply_s", "pass_s", "b/pass");
     std::vector<std::pair<std::string, fs::path>> meshes;
     std::set<std::string> seen;
     for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",

@@ -31,6 +31,7 @@ struct BuildArgs
     std::string placement = "plane";
     bool stop_at_level0 = false;
     std::size_t tile_vertices = 0;
+    bool fast_replay = false;
     bool quiet = false;
 };
 
@@ -40,6 +41,8 @@ int run_build(const BuildArgs& a)
         throw InvalidArgument("--quantize " + std::to_string(a.quantize) + ": bits must be between " +
                               std::to_string(stream::kMinQuantizationBits) + " and " +
                               std::to_string(stream::kMaxQuantizationBits) + " (omit it for lossless float32)");
+    if (a.fast_replay && a.quantize == 0)
+        throw InvalidArgument("--fast-replay changes how quantized streams predict positions: it needs --quantize");
     a.lengths.validate();
     if (a.levels < 1 || a.levels > 16)
         throw InvalidArgument("--levels must be between 1 and 16");
@@ -58,6 +61,7 @@ int run_build(const BuildArgs& a)
     w.quantize_bits = a.quantize;
     w.down_to_input = !a.stop_at_level0;
     w.tile_vertices = a.tile_vertices;
+    w.kept_prediction = a.fast_replay ? stream::KeptPrediction::mirror : stream::KeptPrediction::equation4;
     const std::string bytes = stream::encode(h, w);
     write_text(a.output, bytes);
     if (!a.quiet)
@@ -97,6 +101,8 @@ int run_info(const InfoArgs& a)
         j["quantization"] = nullptr;
     // Flag bit 1: the hierarchy mostly kept an endpoint per collapse (build --placement endpoint).
     j["split_modes"] = si.split_modes;
+    if (si.quantization.enabled())
+        j["kept_prediction"] = si.kept_by_equation4 ? "equation4" : "mirror";
     j["bbox"] = {{si.bbox_min[0], si.bbox_min[1], si.bbox_min[2]}, {si.bbox_max[0], si.bbox_max[1], si.bbox_max[2]}};
     if (!r.error().empty())
         j["error"] = r.error();
@@ -136,13 +142,14 @@ int run_info(const InfoArgs& a)
         std::printf("%s\n", j.dump(2).c_str());
         return 0;
     }
-    std::printf("%s: version %u, %u levels, %u blocks, %llu records, %llu bytes, %s%s%s\n", a.input.c_str(),
+    std::printf("%s: version %u, %u levels, %u blocks, %llu records, %llu bytes, %s%s%s%s\n", a.input.c_str(),
                 unsigned(stream::kVersion), si.levels, si.blocks, (unsigned long long)si.records,
                 (unsigned long long)bytes,
                 si.quantization.enabled() ? ("positions quantized to " + std::to_string(si.quantization.bits) +
                                              " bits (step " + std::to_string(si.quantization.step) + ")")
                                                 .c_str()
                                           : "lossless float32 positions",
+                si.quantization.enabled() && !si.kept_by_equation4 ? ", kept vertices by mirror image (--fast-replay)" : "",
                 si.split_modes ? ", half-edge collapses (split modes)" : "", r.complete() ? "" : " (incomplete)");
     for (const auto& s : j["states"])
         std::printf("  level %-6s record %9s %8s vertices %8s faces  resolution %.6g  spread %.6g  error %.6g  "
@@ -265,6 +272,9 @@ Command add_build(CLI::App& app)
                            : "must be 0 or a number of vertices, not " + v;
             },
             "N"));
+    sub->add_flag("--fast-replay", args->fast_replay,
+                  "Quantized streams: predict each split's kept vertex as the mirror image of the new one instead "
+                  "of inverting equation 4: replay about 1.5x faster, the stream about 15% larger at 14 bits");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
