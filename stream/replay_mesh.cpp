@@ -534,39 +534,41 @@ GridPoint shifted_mirror(const GridPoint& c, const GridPoint& a, const FanPlane&
 // the right wing, or the ring end). The midpoint m = (a + g) / 2 lies off a
 // face's plane (unit normal n) by n·(m − p) for any corner p: n·(g − a) / 2 on
 // a's fan, 0 on the wings (which hold both a and g), n·(a − p) / 2 on g's fan
-// with p a ring corner. In double, the operations in a fixed order: every
-// build rounds the same way (-ffp-contract=off).
+// with p a ring corner. In f32 on coordinates relative to a, the operations
+// in a fixed order (FORMAT.md): every build rounds the same way
+// (-ffp-contract=off), with or without SIMD.
 class PlacementStar
 {
 public:
+    /// g's fan faces are computed four at a time (GCC/Clang vector
+    /// extensions: SSE on x86-64, NEON on ARM, scalar elsewhere, each lane
+    /// IEEE f32 like the scalar code).
+    using F4 = float __attribute__((vector_size(16)));
+    using I4 = std::int32_t __attribute__((vector_size(16)));
+
     PlacementStar(const std::array<std::int32_t, 3>* grid, const std::uint32_t* ids, int n, int il, int ir,
-                  const GridPoint& a)
+                  const GridPoint& a, std::vector<float>& scratch)
         : grid_(grid), ids_(ids), n_(n)
     {
         for (int k = 0; k < 3; ++k)
-            a_[k] = double(a[k]);
+            a_[k] = a[k];
         // Chains of ring indices [first, last], clockwise; a boundary
         // vertex's ring does not wrap.
         const int fixed_first = ir >= 0 ? ir : 0, fixed_last = il >= 0 ? il : n - 1;
-        kept_first_ = il >= 0 ? il : 0;
-        kept_last_ = ir >= 0 ? ir : n - 1;
         faces_ = (il >= 0) + (ir >= 0); // the wings: no offset, but in the mean
         // a's fan: the sum of n nᵀ, as u uᵀ / |u|² (u = the cross product).
         for (int i = fixed_first; i != fixed_last; i = next(i))
         {
-            double p[3], q[3], u[3];
+            float p[3], q[3], u[3];
             at(i, p);
             at(next(i), q);
-            for (int k = 0; k < 3; ++k)
-            {
-                p[k] -= a_[k];
-                q[k] -= a_[k];
-            }
-            cross(p, q, u);
-            const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-            if (!(uu > 0.0))
+            u[0] = p[1] * q[2] - p[2] * q[1];
+            u[1] = p[2] * q[0] - p[0] * q[2];
+            u[2] = p[0] * q[1] - p[1] * q[0];
+            const float uu = (u[0] * u[0] + u[1] * u[1]) + u[2] * u[2];
+            if (!(uu > 0.0f))
                 continue;
-            const double w[3] = {u[0] / uu, u[1] / uu, u[2] / uu};
+            const float w[3] = {u[0] / uu, u[1] / uu, u[2] / uu};
             fixed_[0] += w[0] * u[0];
             fixed_[1] += w[0] * u[1];
             fixed_[2] += w[0] * u[2];
@@ -575,92 +577,95 @@ public:
             fixed_[5] += w[2] * u[2];
             ++faces_;
         }
+        // g's fan: its corners as x, y, z arrays, padded to whole vectors
+        // with copies of the last corner (faces without area do not count).
+        const int kept_first = il >= 0 ? il : 0, kept_last = ir >= 0 ? ir : n - 1;
+        int corners = 1;
+        for (int i = kept_first; i != kept_last; i = next(i))
+            ++corners;
+        fan_faces_ = corners - 1;
+        stride_ = (fan_faces_ + 3) / 4 * 4 + 4; // faces j..j+3 read corners j..j+4
+        if (scratch.size() < 3 * std::size_t(stride_))
+            scratch.resize(3 * std::size_t(stride_));
+        float* corner = scratch.data();
+        fan_ = corner;
+        float p[3] = {0, 0, 0};
+        for (int j = 0, i = kept_first; j < stride_; ++j)
+        {
+            if (j < corners)
+            {
+                at(i, p);
+                i = next(i);
+            }
+            for (int k = 0; k < 3; ++k)
+                corner[k * stride_ + j] = p[k];
+        }
     }
 
     /// Twice the mean offset of the midpoint of (a, g) from the planes of
     /// the star's faces with area: twice (midpoint − equation 4's point).
-    /// \pre gather_kept_fan() was called.
-    void twice_offset(const double g[3], double out[3]) const
+    /// `g` relative to a.
+    void twice_offset(const float g[3], float out[3]) const
     {
-        const double d[3] = {g[0] - a_[0], g[1] - a_[1], g[2] - a_[2]};
-        double sum[3] = {fixed_[0] * d[0] + fixed_[1] * d[1] + fixed_[2] * d[2],
-                         fixed_[1] * d[0] + fixed_[3] * d[1] + fixed_[4] * d[2],
-                         fixed_[2] * d[0] + fixed_[4] * d[1] + fixed_[5] * d[2]};
-        int faces = faces_;
-        // Without branches: the faces are independent, so their divisions
-        // overlap (this loop is most of a split's decoding time).
-        const double* x = fan_;
-        const double* y = fan_ + fan_n_;
-        const double* z = fan_ + 2 * fan_n_;
-        const double* ax = fan_ + 3 * fan_n_;
-        const double* ay = fan_ + 4 * fan_n_;
-        const double* az = fan_ + 5 * fan_n_;
-        for (int j = 0; j + 1 < fan_n_; ++j)
+        float sum[3] = {(fixed_[0] * g[0] + fixed_[1] * g[1]) + fixed_[2] * g[2],
+                        (fixed_[1] * g[0] + fixed_[3] * g[1]) + fixed_[4] * g[2],
+                        (fixed_[2] * g[0] + fixed_[4] * g[1]) + fixed_[5] * g[2]};
+        const float* x = fan_;
+        const float* y = fan_ + stride_;
+        const float* z = fan_ + 2 * stride_;
+        const F4 gx = {g[0], g[0], g[0], g[0]}, gy = {g[1], g[1], g[1], g[1]}, gz = {g[2], g[2], g[2], g[2]};
+        const F4 zero = {0, 0, 0, 0};
+        F4 tx = zero, ty = zero, tz = zero; // face j's terms in lane j mod 4
+        I4 area_count = {0, 0, 0, 0};
+        for (int j = 0; j < fan_faces_; j += 4)
         {
-            const double ex = x[j] - g[0], ey = y[j] - g[1], ez = z[j] - g[2];
-            const double fx = x[j + 1] - g[0], fy = y[j + 1] - g[1], fz = z[j + 1] - g[2];
-            const double ux = ey * fz - ez * fy, uy = ez * fx - ex * fz, uz = ex * fy - ey * fx;
-            const double uu = ux * ux + uy * uy + uz * uz;
-            const bool area = uu > 0.0;
-            const double t = (ux * ax[j] + uy * ay[j] + uz * az[j]) / (area ? uu : 1.0);
-            const double w = area ? t : 0.0;
-            sum[0] += w * ux;
-            sum[1] += w * uy;
-            sum[2] += w * uz;
-            faces += area;
+            // Faces (p, q) = corners (j, j + 1) .. (j + 3, j + 4).
+            const F4 px = load(x + j), py = load(y + j), pz = load(z + j);
+            const F4 ex = px - gx, ey = py - gy, ez = pz - gz;
+            const F4 hx = load(x + j + 1) - gx, hy = load(y + j + 1) - gy, hz = load(z + j + 1) - gz;
+            const F4 ux = ey * hz - ez * hy, uy = ez * hx - ex * hz, uz = ex * hy - ey * hx;
+            const F4 uu = (ux * ux + uy * uy) + uz * uz;
+            const I4 area = uu > zero; // all ones where the face has area
+            // n nᵀ (a − p) with a at the origin: u (u·(−p)) / |u|².
+            const F4 t = ((zero - ux * px) - uy * py - uz * pz) / uu;
+            const F4 w = (F4)((I4)t & area);
+            tx += w * ux;
+            ty += w * uy;
+            tz += w * uz;
+            area_count -= area;
         }
-        const double inv = faces ? 1.0 / double(faces) : 0.0;
+        sum[0] += (tx[0] + tx[1]) + (tx[2] + tx[3]);
+        sum[1] += (ty[0] + ty[1]) + (ty[2] + ty[3]);
+        sum[2] += (tz[0] + tz[1]) + (tz[2] + tz[3]);
+        const int faces = faces_ + (area_count[0] + area_count[1]) + (area_count[2] + area_count[3]);
+        const float inv = faces ? 1.0f / float(faces) : 0.0f;
         for (int k = 0; k < 3; ++k)
             out[k] = sum[k] * inv;
     }
 
-    /// Copies g's fan chain (its ring corners and a minus each) into
-    /// `scratch` as arrays, for twice_offset().
-    void gather_kept_fan(std::vector<double>& scratch)
-    {
-        int m = 1;
-        for (int i = kept_first_; i != kept_last_; i = next(i))
-            ++m;
-        if (scratch.size() < 6 * std::size_t(m))
-            scratch.resize(6 * std::size_t(m));
-        fan_ = scratch.data();
-        fan_n_ = m;
-        for (int j = 0, i = kept_first_; j < m; ++j, i = next(i))
-        {
-            double p[3];
-            at(i, p);
-            for (int k = 0; k < 3; ++k)
-            {
-                scratch[std::size_t(k * m + j)] = p[k];
-                scratch[std::size_t((3 + k) * m + j)] = a_[k] - p[k];
-            }
-        }
-    }
-
 private:
     int next(int i) const { return i + 1 == n_ ? 0 : i + 1; }
-    void at(int i, double out[3]) const
+    // Ring entry i relative to a: an exact integer difference, then f32.
+    void at(int i, float out[3]) const
     {
         const auto& q = grid_[ids_[i]];
-        out[0] = double(q[0]);
-        out[1] = double(q[1]);
-        out[2] = double(q[2]);
+        for (int k = 0; k < 3; ++k)
+            out[k] = float(std::int64_t(q[k]) - a_[k]);
     }
-    static void cross(const double x[3], const double y[3], double out[3])
+    static F4 load(const float* p)
     {
-        out[0] = x[1] * y[2] - x[2] * y[1];
-        out[1] = x[2] * y[0] - x[0] * y[2];
-        out[2] = x[0] * y[1] - x[1] * y[0];
+        F4 v;
+        std::memcpy(&v, p, sizeof v);
+        return v;
     }
 
     const std::array<std::int32_t, 3>* grid_;
     const std::uint32_t* ids_;
     int n_;
-    double a_[3];
-    int kept_first_ = 0, kept_last_ = 0, faces_ = 0;
-    double fixed_[6] = {0, 0, 0, 0, 0, 0}; // a's fan: Σ n nᵀ (xx, xy, xz, yy, yz, zz)
-    const double* fan_ = nullptr;          // g's fan: x, y, z of its corners, then a − corner
-    int fan_n_ = 0;
+    std::int64_t a_[3];
+    int faces_ = 0, fan_faces_ = 0, stride_ = 0;
+    float fixed_[6] = {0, 0, 0, 0, 0, 0}; // a's fan: Σ n nᵀ (xx, xy, xz, yy, yz, zz)
+    const float* fan_ = nullptr;          // g's fan: x, y, z of its corners
 };
 
 } // namespace
@@ -691,7 +696,7 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
     // guess stays put or kInversionSteps times: measured on the shared
     // meshes, 6-10 bits less per split than the mirror image 2c − a shifted
     // along the fan's normal (stream_anatomy, FORMAT.md).
-    constexpr int kInversionSteps = 4;
+    constexpr int kInversionSteps = 6;
     const std::int64_t hi = quant_.max_coordinate();
     const GridPoint mirror = 2 * c.q - new_pos.q;
     GridPoint g = mirror;
@@ -712,38 +717,36 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
             p[k] = std::clamp<std::int64_t>(p[k], 0, hi); // where every position is: residuals stay in range
     };
     clamp_to_grid(g);
-    PlacementStar star(grid_.data(), ring_ids_.data() + ring_off_, int(ring_n_), il, ir, new_pos.q);
-    star.gather_kept_fan(placement_scratch_);
+    const PlacementStar star(grid_.data(), ring_ids_.data() + ring_off_, int(ring_n_), il, ir, new_pos.q,
+                             placement_scratch_);
     for (int step = 0; step < kInversionSteps; ++step)
     {
-        const double gd[3] = {double(g[0]), double(g[1]), double(g[2])};
-        double off[3];
+        float gd[3], off[3];
+        for (int k = 0; k < 3; ++k)
+            gd[k] = float(g[k] - new_pos.q[k]);
         star.twice_offset(gd, off);
         GridPoint next = mirror;
         if (interior)
             for (int k = 0; k < 3; ++k)
-                next[k] += floor_to_int(off[k] + 0.5);
+                next[k] += floor_to_int(double(off[k]) + 0.5);
         else
         {
             // c = a + t (g − a), t of equation 4's point along the edge:
             // 1/2 less the offset's share of the edge, so g = a + (c − a) / t.
-            double e[3], ee = 0, oe = 0;
-            for (int k = 0; k < 3; ++k)
-            {
-                e[k] = gd[k] - double(new_pos.q[k]);
-                ee += e[k] * e[k];
-                oe += off[k] * e[k];
-            }
-            const double t = ee > 0.0 ? 0.5 - 0.5 * oe / ee : 0.5;
-            if (!(t > 0.25 && t < 0.75))
+            const float ee = (gd[0] * gd[0] + gd[1] * gd[1]) + gd[2] * gd[2];
+            const float oe = (off[0] * gd[0] + off[1] * gd[1]) + off[2] * gd[2];
+            const float t = ee > 0.0f ? 0.5f - (0.5f * oe) / ee : 0.5f;
+            if (!(t > 0.25f && t < 0.75f))
                 break; // far from the midpoint: the mirror image is as good a guess
             for (int k = 0; k < 3; ++k)
-                next[k] = new_pos.q[k] + floor_to_int(double(c.q[k] - new_pos.q[k]) / t + 0.5);
+                next[k] = new_pos.q[k] + floor_to_int(double(float(c.q[k] - new_pos.q[k]) / t) + 0.5);
         }
         clamp_to_grid(next);
-        if (next == g)
-            break;
+        // Within a grid step of the last guess on every axis: close enough.
+        const bool settled = (next - g).cwiseAbs().maxCoeff() <= 1;
         g = next;
+        if (settled)
+            break;
     }
     r.q = g;
     return r; // grid only, as predict_new()'s

@@ -255,7 +255,7 @@ private:
     std::int64_t ring_sum_[3] = {0, 0, 0};     // quantized: the last ring's grid coordinate sums
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
     bool ring_sums_ = false;                   // whether they belong to the last ring
-    mutable std::vector<double> placement_scratch_; // predict_kept(): the kept vertex's fan
+    mutable std::vector<float> placement_scratch_; // predict_kept(): the kept vertex's fan
 };
 
 } // namespace meshres::stream::detail
