@@ -178,7 +178,12 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     //    wings are the only reads kept apart;
     //  - the last record that wrote its position, created or removed it
     //    (last_place). Connectivity does not depend on positions, so a move
-    //    conflicts only through last_place.
+    //    conflicts only through last_place. With
+    //    splits_follow_ring_positions a vertex split also follows the
+    //    last_place of every neighbour of its kept vertex, so that it sees
+    //    them where its collapse saw them (moves later in the log may still
+    //    come before it: keeping those after it too cost the 100k-triangle
+    //    sphere 2.2% and saved the shared meshes under 0.5%).
     // A vertex split only relabels the faces of one fan of its centre, those
     // between its wings, and adds two faces at the wings, so two splits
     // commute unless the centre or new vertex of one is the centre, new
@@ -205,7 +210,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
     };
     std::vector<VertexState> state(run.vertices_size());
     std::vector<VertexLists> lists(tiled ? run.vertices_size() : 0);
-    std::vector<std::uint32_t> wings, writes, ring, cring;
+    std::vector<std::uint32_t> wings, writes, ring, cring, reads;
     struct Node
     {
         std::size_t log_index;
@@ -221,6 +226,7 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         writes.clear();
         ring.clear();
         cring.clear();
+        reads.clear();
         // Vertices whose position the record writes, or that it creates or removes.
         Vertex place[2];
         Vertex center;
@@ -253,17 +259,32 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         }
         log.revert(run, i, i + 1);
         if (split) // the new vertex's other neighbours
+        {
             run.for_each_outgoing(r.v, [&](Halfedge h) {
                 const std::uint32_t w = run.to_vertex(h).idx;
                 if (w != r.a.idx)
                     ring.push_back(w);
             });
+            if (options.splits_follow_ring_positions)
+            {
+                // Its predictions read the positions of the kept vertex's
+                // whole ring before it: equation 4's star.
+                reads = ring;
+                run.for_each_outgoing(r.a, [&](Halfedge h) {
+                    const std::uint32_t w = run.to_vertex(h).idx;
+                    if (w != r.v.idx)
+                        reads.push_back(w);
+                });
+            }
+        }
         if (r.kind == OpKind::move && !keep[i - stop])
             continue;
         std::size_t need = std::max(place[0].is_valid() ? place[0].idx : 0u, place[1].is_valid() ? place[1].idx : 0u);
         for (const auto* set : {&wings, &writes, &ring, &cring})
             for (const std::uint32_t v : *set)
                 need = std::max<std::size_t>(need, v);
+        for (const std::uint32_t v : reads)
+            need = std::max<std::size_t>(need, v);
         if (need >= state.size())
         {
             state.resize(need + 1);
@@ -332,6 +353,8 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         for (const Vertex v : place)
             if (v.is_valid())
                 after(state[v.idx].last_place);
+        for (const std::uint32_t v : reads) // options.splits_follow_ring_positions
+            after(state[v].last_place);
         if (tiled)
         {
             std::sort(mine.begin(), mine.end());

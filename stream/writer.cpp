@@ -308,6 +308,11 @@ private:
         // vertex (paper's placement, 14-bit levels alone: cylinder -3.2%,
         // fandisk -0.7%; other shared meshes have no such moves).
         so.fold_moves = true;
+        // Equation 4 inverted needs each split's ring where its collapse had
+        // it (paper's placement, 14-bit levels alone: 0.1-3.9% smaller);
+        // tile by tile the extra order cost more than it saved (a
+        // 100k-triangle sphere's stream +2.2%).
+        so.splits_follow_ring_positions = kept_by_equation4_ && opt_.tile_vertices == 0;
         const std::vector<std::uint32_t> tiles = cell_tiles();
         so.tiles = tiles;
         std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, so);

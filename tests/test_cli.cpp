@@ -206,7 +206,8 @@ TEST_SUITE("cli")
                 0);
         REQUIRE(run("extract " + (d / "f.mrs").string() + " -o " + (d / "f.ply").string() + " --level 1 -q", d).code ==
                 0);
-        CHECK(slurp(d / "q.ply") == slurp(d / "f.ply"));
+        CHECK(meshres::test::canonical(meshres::read_mesh(d / "q.ply")) ==
+              meshres::test::canonical(meshres::read_mesh(d / "f.ply")));
         const Result fast_lossless =
             run("build " + sample.string() + " -o " + (d / "fl.mrs").string() + " --fast-replay -q", d);
         CHECK(fast_lossless.code != 0);
