@@ -265,7 +265,9 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
                 if (w != r.a.idx)
                     ring.push_back(w);
             });
-            if (options.splits_follow_ring_positions)
+            // (Equation 4 moved the kept vertex; a half-edge collapse did not,
+            // and its split predicts nothing from where the ring is.)
+            if (options.splits_follow_ring_positions && r.p[1] != r.p[2])
             {
                 // Its predictions read the positions of the kept vertex's
                 // whole ring before it: equation 4's star.

@@ -71,14 +71,16 @@ struct ScheduleOptions
     /// vertex when the next position write of that vertex in the span is a
     /// move, and drop the move: it saves the move's type and first vertex.
     bool fold_moves = false;
-    /// Keep each vertex split after the position writes that precede it in
-    /// the log of every neighbour of its kept vertex, so that its
-    /// predictions read the ring where the collapse it undoes had it: what
-    /// inverting equation 4 needs (KeptPrediction::equation4). Measured at
-    /// 14 bits, paper's placement: the shared meshes' levels 0.1-3.9% smaller,
-    /// a 100k-triangle sphere's 0.6% larger; with mirrored kept vertices it
-    /// costs 0.2-0.9%, and tile by tile 2.2% on that sphere, so those
-    /// streams go without.
+    /// Keep each vertex split that undoes an equation-4 collapse (its kept
+    /// vertex moved) after the position writes that precede it in the log
+    /// of every neighbour of its kept vertex, so that its predictions read
+    /// the ring where the collapse had it: what inverting equation 4 needs
+    /// (KeptPrediction::equation4). More order means more waves. Measured at
+    /// 14 bits, paper's placement: the shared meshes' levels 0.1-3.9%
+    /// smaller, a 100k-triangle sphere's 0.6% larger, the cylinder's 1.8% and
+    /// the 1M-triangle sphere's 2.6%; with mirrored kept vertices it costs
+    /// 0.2-0.9%, tile by tile 2.2% on the 100k sphere. The writer uses it
+    /// for untiled equation-4 streams without cells.
     bool splits_follow_ring_positions = false;
 };
 

@@ -309,10 +309,11 @@ private:
         // fandisk -0.7%; other shared meshes have no such moves).
         so.fold_moves = true;
         // Equation 4 inverted needs each split's ring where its collapse had
-        // it (paper's placement, 14-bit levels alone: 0.1-3.9% smaller);
-        // tile by tile the extra order cost more than it saved (a
-        // 100k-triangle sphere's stream +2.2%).
-        so.splits_follow_ring_positions = kept_by_equation4_ && opt_.tile_vertices == 0;
+        // it (paper's placement, 14-bit levels alone: 0.1-3.9% smaller on the
+        // shared meshes). Where cells name vertices (above 32,768) the extra
+        // order cost more than it saved: the cylinder +1.8%, the 1M-triangle
+        // sphere +2.6%, tile by tile a 100k-triangle sphere +2.2%.
+        so.splits_follow_ring_positions = kept_by_equation4_ && opt_.tile_vertices == 0 && cell_bits_ == 0;
         const std::vector<std::uint32_t> tiles = cell_tiles();
         so.tiles = tiles;
         std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, so);

@@ -199,6 +199,74 @@ TEST_SUITE("stream")
         CHECK(sharing_collapses > 0);
     }
 
+    TEST_CASE("splits_follow_ring_positions: a split that undoes equation 4 sees its ring as the collapse did")
+    {
+        // Inverting equation 4 reads the kept vertex's whole ring. Count the
+        // stream vertex splits whose kept vertex moved (equation 4) and that
+        // find a neighbour somewhere else than the log order puts it: moves
+        // of neighbours that the wave order lets pass them.
+        IndexedMesh input = read_mesh(test::samples_dir() / "fandisk.off");
+        repair(input);
+        HierarchyOptions o = relative_hierarchy_options(input, 0.001, 4);
+        o.measure_hausdorff = false;
+        const Hierarchy h = build_hierarchy(input, o);
+        const auto& recs = h.log.records();
+        auto moved_kept = [&](const OpRecord& r) { return r.kind == OpKind::collapse && r.p[1] != r.p[2]; };
+        // Each such split's ring positions, in log order.
+        auto ring_of = [](const SurfaceMesh& m, Vertex kept) {
+            std::vector<std::pair<std::uint32_t, Eigen::Vector3f>> ring;
+            m.for_each_outgoing(kept, [&](Halfedge he) {
+                const Vertex w = m.to_vertex(he);
+                ring.push_back({w.idx, m.position(w)});
+            });
+            return ring;
+        };
+        std::size_t splits = 0, misplaced[2] = {0, 0};
+        SurfaceMesh run;
+        for_each_span(h, run, [&](std::size_t, std::size_t stop, std::size_t from) {
+            std::vector<std::vector<std::pair<std::uint32_t, Eigen::Vector3f>>> logged(from - stop);
+            SurfaceMesh in_log = run;
+            for (std::size_t li = from; li-- > stop;)
+            {
+                if (moved_kept(recs[li]))
+                    logged[li - stop] = ring_of(in_log, recs[li].a);
+                h.log.revert(in_log, li, li + 1);
+            }
+            SurfaceMesh next;
+            for (const bool follow : {false, true})
+            {
+                SurfaceMesh scheduled_run = run;
+                stream::detail::ScheduleOptions so;
+                so.splits_follow_ring_positions = follow;
+                const auto order = stream::detail::schedule_span(h.log, stop, from, scheduled_run, so);
+                check_same_state(in_log, scheduled_run);
+                SurfaceMesh m = run;
+                for (const auto& sr : order)
+                {
+                    const std::size_t li = sr.log_index;
+                    if (moved_kept(recs[li]))
+                    {
+                        splits += follow;
+                        bool same = true;
+                        for (const auto& [w, p] : logged[li - stop])
+                            same &= m.position(Vertex(w)) == p;
+                        misplaced[follow] += !same;
+                    }
+                    h.log.revert(m, li, li + 1);
+                }
+                next = scheduled_run;
+            }
+            run = next;
+        });
+        MESSAGE("fandisk, paper's placement: " << splits << " splits of equation-4 collapses; with a neighbour "
+                                               << "elsewhere than at the collapse: " << misplaced[0]
+                                               << " in the plain wave order, " << misplaced[1]
+                                               << " with splits_follow_ring_positions");
+        REQUIRE(splits > 1000);
+        CHECK(misplaced[0] > 0);
+        CHECK(misplaced[1] * 5 <= misplaced[0]); // those left: moves later in the log that pass it
+    }
+
     TEST_CASE("a vertex split that takes over its vertex's next move reaches the span's state, either placement")
     {
         // ScheduleOptions::fold_moves: the move is dropped and the split
