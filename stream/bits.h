@@ -3,11 +3,13 @@
 /// \file
 /// Byte and bit level coding shared by the stream writer and reader:
 /// LEB128 varints, zigzag, and "bucket" coding of integers. A bucket-coded
-/// value v is its bit length b (one byte, in a section that zstd compresses:
-/// small values dominate, so the byte's distribution is skewed) followed by
-/// its b − 1 bits below the leading one (in a raw bit section: they are close
-/// to uniform, nothing would compress them). This is Elias-gamma with an
-/// entropy-coded prefix, the usual binarization of prediction residuals.
+/// value v is one byte, its bit length b and the bit below its leading one
+/// (in a section that zstd compresses: small values dominate, so the byte's
+/// distribution is skewed, and so is that bit's, towards 0), followed by its
+/// b − 2 bits below those (in a raw bit section: they are close to uniform,
+/// nothing would compress them). This is Elias-gamma with an entropy-coded
+/// prefix, the usual binarization of prediction residuals (JPEG XL's hybrid
+/// integers with one mantissa bit in the token).
 /// Readers never run past their end: they set `ok = false` and return 0.
 
 #include <bit>
@@ -109,12 +111,26 @@ private:
 /// The largest bucket any field uses: 2^40 bounds every coded value.
 inline constexpr unsigned kMaxBucket = 40;
 
+/// The bucket byte of v >= 2: 2 (b − 1) plus the bit below the leading one,
+/// b the bit length (0 and 1 are their own bytes).
+inline unsigned bucket_token(std::uint64_t v)
+{
+    const unsigned b = unsigned(std::bit_width(v));
+    return 2 * (b - 1) + unsigned((v >> (b - 2)) & 1);
+}
+/// How many raw bits follow bucket byte t.
+inline unsigned bucket_raw_bits(unsigned t) { return t < 2 ? 0 : (t >> 1) - 1; }
+
 inline void put_bucket(std::string& buckets, BitWriter& raw, std::uint64_t v)
 {
     const unsigned b = unsigned(std::bit_width(v));
-    buckets.push_back(char(b));
-    if (b >= 2)
-        raw.put(v & ((std::uint64_t(1) << (b - 1)) - 1), b - 1);
+    if (b < 2)
+    {
+        buckets.push_back(char(b));
+        return;
+    }
+    buckets.push_back(char(bucket_token(v)));
+    raw.put(v & ((std::uint64_t(1) << (b - 2)) - 1), b - 2);
 }
 
 /// Sequential reader of a byte section.
@@ -148,15 +164,16 @@ struct ByteCursor
 };
 
 /// A bucket-coded value: bucket byte from `buckets`, low bits from `raw`.
-/// Buckets above `max_bucket` are corrupt.
+/// Bit lengths above `max_bucket` are corrupt.
 inline std::uint64_t get_bucket(ByteCursor& buckets, BitReader& raw, unsigned max_bucket)
 {
-    const unsigned b = buckets.u8();
+    const unsigned t = buckets.u8();
+    if (t < 2)
+        return t;
+    const unsigned b = (t >> 1) + 1; // the bit length; t & 1 is the bit below the leading one
     if (b > max_bucket)
         return buckets.ok = false, 0;
-    if (b < 2)
-        return b;
-    return (std::uint64_t(1) << (b - 1)) | raw.get(b - 1);
+    return (std::uint64_t(2 | (t & 1)) << (b - 2)) | raw.get(b - 2);
 }
 
 } // namespace meshres::stream::detail

@@ -696,7 +696,7 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
     // guess stays put or kInversionSteps times: measured on the shared
     // meshes, 6-10 bits less per split than the mirror image 2c − a shifted
     // along the fan's normal (stream_anatomy, FORMAT.md).
-    constexpr int kInversionSteps = 6;
+    constexpr int kInversionSteps = 8;
     const std::int64_t hi = quant_.max_coordinate();
     const GridPoint mirror = 2 * c.q - new_pos.q;
     GridPoint g = mirror;

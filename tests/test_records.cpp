@@ -4,6 +4,7 @@
 // agree on, so only a direct check shows that the order is by distance and
 // that a swapped split still decodes to the writer's mesh.
 
+#include "stream/bits.h"
 #include "stream/records.h"
 #include "tests/replay_mesh_on_grid.h"
 #include "tools/generators/generators.h"
@@ -15,6 +16,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <tuple>
 #include <vector>
 
@@ -74,6 +76,44 @@ IndexedMesh fan(int n, double (*radius_of)(int))
 
 TEST_SUITE("stream")
 {
+    TEST_CASE("bucket coding: a byte of bit length and the bit below the leading one, the rest raw")
+    {
+        // FORMAT.md "Common codings": v < 2 is its own byte; else 2 (b − 1) +
+        // the bit below the leading one, then b − 2 raw bits.
+        std::vector<std::uint64_t> values = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 255, 256, 1u << 20, (1ull << 40) - 1};
+        std::mt19937_64 rng(3);
+        for (int i = 0; i < 2000; ++i)
+            values.push_back(rng() >> (24 + rng() % 40)); // bit lengths 0..40
+        std::string buckets;
+        BitWriter raw;
+        std::size_t raw_bits = 0;
+        for (const std::uint64_t v : values)
+        {
+            put_bucket(buckets, raw, v);
+            const unsigned b = unsigned(std::bit_width(v));
+            raw_bits += b >= 3 ? b - 2 : 0;
+            CHECK(bucket_raw_bits(std::uint8_t(buckets.back())) == (b >= 3 ? b - 2 : 0));
+        }
+        const std::string bits = raw.take();
+        CHECK(bits.size() == (raw_bits + 7) / 8);
+        const std::uint8_t first[] = {0, 1, 2, 3, 4, 4, 5, 5, 6, 7};
+        CHECK(std::memcmp(buckets.data(), first, sizeof first) == 0);
+        ByteCursor cur{reinterpret_cast<const std::uint8_t*>(buckets.data()),
+                       reinterpret_cast<const std::uint8_t*>(buckets.data()) + buckets.size(), true};
+        BitReader in(reinterpret_cast<const std::uint8_t*>(bits.data()), bits.size());
+        std::size_t wrong = 0;
+        for (const std::uint64_t v : values)
+            wrong += get_bucket(cur, in, kMaxBucket) != v;
+        CHECK(wrong == 0);
+        CHECK((cur.ok && in.ok && cur.at_end()));
+        // A byte whose bit length is above the field's bound is corrupt.
+        const std::uint8_t big[] = {std::uint8_t(2 * (16 - 1))}; // bit length 16
+        ByteCursor c16{big, big + 1, true};
+        BitReader none(nullptr, 0);
+        get_bucket(c16, none, 15);
+        CHECK_FALSE(c16.ok);
+    }
+
     TEST_CASE("wings by distance: at_rank inverts rank_of, in the order of distance then ring index")
     {
         gen::SphereOptions so;

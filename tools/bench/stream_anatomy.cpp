@@ -5,6 +5,7 @@
 //
 //   stream_anatomy S.mrs
 
+#include "stream/bits.h"
 #include "stream/container.h"
 #include "stream/format.h"
 
@@ -105,14 +106,14 @@ int main(int argc, char** argv)
                         ++sp.by_type[c & 0x7f];
                 for (unsigned s = 0; s < count; ++s)
                     sp.entropy_bits[s] += order0_bits(sec[s]);
-                // A bucket byte b stands for b - 1 raw bits (stream/FORMAT.md).
+                // A bucket byte t stands for bucket_raw_bits(t) raw bits (stream/FORMAT.md).
                 // The kept-vertex section also holds mode bytes when splits
                 // carry modes, so it is attributed only without them.
                 for (const unsigned s : {unsigned(kSecCenters), unsigned(kSecNewPos), unsigned(kSecKeptPos),
                                          unsigned(kSecMovePos), unsigned(kSecAlongNormal)})
                     if (s != kSecKeptPos || !split_modes)
                         for (unsigned char c : sec[s])
-                            sp.low_bits[s] += c >= 2 ? c - 1u : 0u;
+                            sp.low_bits[s] += bucket_raw_bits(c);
             }
         }
         off += kBlockHeaderSize + bh.stored_size;
