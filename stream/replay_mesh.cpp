@@ -8,8 +8,6 @@
 
 #include "core/error.h"
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -692,10 +690,12 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
     // the mean projection of the midpoint of the new vertex a and the kept
     // endpoint g onto the planes of their star (on a boundary edge, at the
     // closest point of the edge to that), so g follows from c, a and g's
-    // faces. Fixed-point steps on the grid from a first guess, until the
-    // guess stays put or kInversionSteps times: measured on the shared
-    // meshes, 6-10 bits less per split than the mirror image 2c − a shifted
-    // along the fan's normal (stream_anatomy, FORMAT.md).
+    // faces. Fixed-point steps on the grid from a first guess, until a step
+    // moves it by at most one grid step on every axis, or kInversionSteps
+    // times (3.0 steps per split on camel): measured on the shared meshes,
+    // 6-10 bits less per split than the mirror image 2c − a shifted along
+    // the fan's normal (stream_anatomy, FORMAT.md). The values stay finite
+    // for grids of up to 30 bits: |u|² < 3 · 2^126 in f32.
     constexpr int kInversionSteps = 8;
     const std::int64_t hi = quant_.max_coordinate();
     const GridPoint mirror = 2 * c.q - new_pos.q;

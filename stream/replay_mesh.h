@@ -195,12 +195,14 @@ public:
     VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
     /// The prediction of kept's position after a split: (stays, shifted)
     /// where it is; (mirrored) the mirror image of the new vertex through
-    /// kept's current position c. In a quantized stream with both wings (at
-    /// ring indices il and ir of the ring last computed: an interior edge),
-    /// the kept endpoint g for which equation 4 would have placed the
-    /// collapse at c, found by fixed-point steps from the mirror image
-    /// (FORMAT.md); its residuals are then coded without the fan plane
-    /// (kept_plane()).
+    /// kept's current position c. Quantized with coding().kept_by_equation4:
+    /// the kept endpoint g for which equation 4 (on a boundary edge, its
+    /// closest point of the edge) would have placed the collapse at c, found
+    /// by fixed-point steps (FORMAT.md), its residuals then coded without
+    /// the fan plane (kept_plane()). Quantized without it: with both wings,
+    /// the mirror image shifted along the fan's normal. il and ir are the
+    /// wings' indices in the ring last computed (−1: that side is a
+    /// boundary).
     /// In a quantized stream both predictions hold grid coordinates only
     /// (`p` is zero): residuals and decoded positions follow from `q`.
     VertexPos predict_kept(Vertex kept, const VertexPos& new_pos, KeptVertex mode, const FanPlane& plane, int il,

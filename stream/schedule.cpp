@@ -282,11 +282,9 @@ std::vector<ScheduledRecord> schedule_span(const OpLog& log, std::size_t stop, s
         if (r.kind == OpKind::move && !keep[i - stop])
             continue;
         std::size_t need = std::max(place[0].is_valid() ? place[0].idx : 0u, place[1].is_valid() ? place[1].idx : 0u);
-        for (const auto* set : {&wings, &writes, &ring, &cring})
+        for (const auto* set : {&wings, &writes, &ring, &cring, &reads})
             for (const std::uint32_t v : *set)
                 need = std::max<std::size_t>(need, v);
-        for (const std::uint32_t v : reads)
-            need = std::max<std::size_t>(need, v);
         if (need >= state.size())
         {
             state.resize(need + 1);

@@ -18,7 +18,7 @@ namespace meshres::stream {
 
 /// How a quantized stream predicts the kept vertex of a vertex split that
 /// undoes an equation-4 collapse (file header flag bit 2). Measured on the
-/// shared meshes at 14 bits (README): `equation4` makes the levels 10-17%
+/// shared meshes at 14 bits (README): `equation4` makes the levels 11-20%
 /// smaller than `mirror`, and replay about a third slower.
 enum class KeptPrediction : std::uint8_t
 {
