@@ -275,11 +275,12 @@ TEST_SUITE("stream")
         // Lossless streams name vertices by number whatever cell_bits says,
         // and predict kept vertices by the mirror image whatever
         // kept_prediction says (the flag is for quantized streams only).
-        CHECK(stream::encode(h, quantized(0, 4096, 3)) == stream::encode(h));
+        const std::string lossless = stream::encode(h);
+        CHECK(stream::encode(h, quantized(0, 4096, 3)) == lossless);
         stream::WriteOptions lossless_mirror;
         lossless_mirror.kept_prediction = stream::KeptPrediction::mirror;
-        CHECK(stream::encode(h, lossless_mirror) == stream::encode(h));
-        CHECK_FALSE(decode(stream::encode(h), stream::encode(h).size()).info().kept_by_equation4);
+        CHECK(stream::encode(h, lossless_mirror) == lossless);
+        CHECK_FALSE(decode(lossless, lossless.size()).info().kept_by_equation4);
     }
 
     TEST_CASE("prefixes decode to states the full stream passes through, further as they grow")
