@@ -154,6 +154,10 @@ if(MESHRES_BUILD_FUZZERS)
   target_compile_options(fuzz_stream_records PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_stream_records PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_stream_records PRIVATE meshres_stream meshres_generators meshres_core)
+  add_executable(fuzz_base tools/fuzz/fuzz_base.cpp)
+  target_compile_options(fuzz_base PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_base PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_base PRIVATE meshres_stream meshres_core)
   target_compile_options(meshres_stream PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
   # The library itself is instrumented too, so the fuzzer sees its coverage;
   # whatever else links it (CLI, tests, benchmarks) then needs the runtimes.
@@ -178,6 +182,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_op_log.cpp
     tests/test_hierarchy.cpp
     tests/test_stream.cpp
+    tests/test_base_codec.cpp
     tests/test_records.cpp
     tests/test_replay_mesh.cpp
     tests/test_schedule.cpp

@@ -1,6 +1,8 @@
 // Copyright meshres developers. MIT licence.
 // Base mesh coding: a breadth-first traversal of the faces that the decoder
 // repeats from the gate bits alone, so the writer's order is the reader's.
+// Gates the decoded faces imply are not stored, and a face's third corner is
+// named among the vertices it can close against (stream/FORMAT.md).
 
 #include "stream/base_codec.h"
 
@@ -8,6 +10,7 @@
 #include "core/surface_mesh.h"
 #include "stream/bits.h"
 
+#include <algorithm>
 #include <array>
 
 namespace meshres::stream::detail {
@@ -50,6 +53,128 @@ struct QueuedFace
     bool root;
 };
 
+// The decoded faces' directed edges (version 9): a gate whose face across is
+// already decoded is implied, and a face's third corner is named among the
+// few vertices it can close against before a back-reference is needed.
+class BaseFront
+{
+public:
+    static constexpr unsigned kKept = 8; ///< boundary neighbours kept per vertex and side
+
+    // Memory grows with what is decoded, never with a declared count.
+    BaseFront() : keys_(64, 0) {}
+    /// Vertices 0..n−1 may be named.
+    void vertices(std::size_t n)
+    {
+        if (into_.size() < n)
+        {
+            into_.resize(n);
+            from_.resize(n);
+        }
+    }
+    bool used(std::uint32_t a, std::uint32_t b) const { return keys_[find(key(a, b))] != 0; }
+    /// Adds face (a, b, c) of vertices already named; false when one of its
+    /// directed edges is in a face already (not an oriented manifold).
+    bool add_face(std::uint32_t a, std::uint32_t b, std::uint32_t c)
+    {
+        const std::uint32_t v[3] = {a, b, c};
+        for (int k = 0; k < 3; ++k)
+            if (v[k] >= into_.size() || used(v[k], v[(k + 1) % 3]))
+                return false;
+        if (2 * (edges_ + 3) > keys_.size())
+            grow();
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t p = v[k], q = v[(k + 1) % 3];
+            keys_[find(key(p, q))] = key(p, q);
+            ++edges_;
+            if (used(q, p)) // the edge is interior now
+            {
+                drop(into_[p], q);
+                drop(from_[q], p);
+            }
+            else
+            {
+                keep(into_[q], p);
+                keep(from_[p], q);
+            }
+        }
+        return true;
+    }
+    /// The vertices a new face (y, x, c) across the decoded edge x -> y can
+    /// close against: first those with both c -> x and y -> c in faces, then
+    /// those with c -> x only, then y -> c only, each in list order.
+    void candidates(std::uint32_t x, std::uint32_t y, std::vector<std::uint32_t>& out) const
+    {
+        out.clear();
+        const Kept& a = into_[x];
+        const Kept& b = from_[y];
+        auto in = [](const Kept& s, std::uint32_t u) {
+            for (unsigned i = 0; i < s.n; ++i)
+                if (s.v[i] == u)
+                    return true;
+            return false;
+        };
+        for (unsigned i = 0; i < a.n; ++i)
+            if (in(b, a.v[i]))
+                out.push_back(a.v[i]);
+        for (unsigned i = 0; i < a.n; ++i)
+            if (!in(b, a.v[i]))
+                out.push_back(a.v[i]);
+        for (unsigned i = 0; i < b.n; ++i)
+            if (!in(a, b.v[i]))
+                out.push_back(b.v[i]);
+    }
+
+private:
+    struct Kept
+    {
+        std::uint32_t v[kKept];
+        unsigned n = 0;
+    };
+    static std::uint64_t key(std::uint32_t a, std::uint32_t b) { return ((std::uint64_t(a) << 32) | b) + 1; }
+    std::size_t find(std::uint64_t k) const
+    {
+        // splitmix64's finalizer: vertex numbers are the stream's to choose,
+        // so the slot must not follow them.
+        std::uint64_t h = k;
+        h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+        h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+        h ^= h >> 31;
+        const std::size_t mask = keys_.size() - 1;
+        for (std::size_t i = std::size_t(h) & mask;; i = (i + 1) & mask)
+            if (keys_[i] == k || keys_[i] == 0)
+                return i;
+    }
+    void grow()
+    {
+        std::vector<std::uint64_t> old(2 * keys_.size(), 0);
+        old.swap(keys_);
+        for (const std::uint64_t k : old)
+            if (k)
+                keys_[find(k)] = k;
+    }
+    static void keep(Kept& s, std::uint32_t u)
+    {
+        if (s.n < kKept)
+            s.v[s.n++] = u;
+    }
+    static void drop(Kept& s, std::uint32_t u)
+    {
+        for (unsigned i = 0; i < s.n; ++i)
+            if (s.v[i] == u)
+            {
+                for (unsigned j = i + 1; j < s.n; ++j)
+                    s.v[j - 1] = s.v[j];
+                --s.n;
+                return;
+            }
+    }
+    std::vector<std::uint64_t> keys_; // open addressing, 0 = empty, at most half full
+    std::size_t edges_ = 0;
+    std::vector<Kept> into_, from_; // per vertex: u with u -> v (into) or v -> u (from) on the front
+};
+
 } // namespace
 
 std::vector<std::string> encode_base(const IndexedMesh& base, const Quantization& q, BaseMesh& out,
@@ -63,10 +188,16 @@ std::vector<std::string> encode_base(const IndexedMesh& base, const Quantization
     std::string refs, residuals;
     out = {};
 
+    BaseFront front;
+    std::vector<std::uint32_t> closes; // BaseFront::candidates of the face being coded
+    // A reference: 0 a new vertex, 1..n the n candidates, n + d the vertex d
+    // numbers back.
     auto code_vertex = [&](Vertex v, const VertexPos& predicted) -> std::uint32_t {
         if (id[v.idx] != Vertex::invalid_index)
         {
-            put_varint(refs, pos.size() - id[v.idx]);
+            const auto at = std::find(closes.begin(), closes.end(), id[v.idx]);
+            put_varint(refs, at != closes.end() ? 1 + std::uint64_t(at - closes.begin())
+                                                : closes.size() + (pos.size() - id[v.idx]));
             return id[v.idx];
         }
         put_varint(refs, 0);
@@ -77,7 +208,13 @@ std::vector<std::string> encode_base(const IndexedMesh& base, const Quantization
         for (const std::uint64_t x : r)
             put_bucket(residuals, raw, x);
         pos.push_back(a);
+        front.vertices(pos.size());
         return id[v.idx];
+    };
+    auto add_face = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        if (!front.add_face(a, b, c))
+            throw InvalidArgument("stream: the base mesh is not an oriented manifold");
+        out.mesh.triangles.push_back({a, b, c});
     };
 
     std::vector<std::pair<Halfedge, bool>> queue; // entry halfedge, root
@@ -88,10 +225,11 @@ std::vector<std::string> encode_base(const IndexedMesh& base, const Quantization
         done[f0] = 1;
         const Halfedge h = sm.halfedge(Face(f0));
         const VertexPos start = pos.empty() ? storable_position(q, Eigen::Vector3f::Zero()) : pos.back();
+        closes.clear();
         const std::uint32_t i0 = code_vertex(sm.from_vertex(h), start);
         const std::uint32_t i1 = code_vertex(sm.to_vertex(h), pos[i0]);
         const std::uint32_t i2 = code_vertex(sm.to_vertex(sm.next(h)), midpoint(q, pos[i0], pos[i1]));
-        out.mesh.triangles.push_back({i0, i1, i2});
+        add_face(i0, i1, i2);
         queue.assign(1, {h, true});
         for (std::size_t head = 0; head < queue.size(); ++head)
         {
@@ -99,17 +237,20 @@ std::vector<std::string> encode_base(const IndexedMesh& base, const Quantization
             Halfedge g = root ? entry : sm.next(entry);
             for (int k = root ? 0 : 1; k < 3; ++k, g = sm.next(g))
             {
+                const std::uint32_t x = id[sm.from_vertex(g).idx], y = id[sm.to_vertex(g).idx];
+                if (front.used(y, x))
+                    continue; // the face across is decoded: the reader knows there is no gate
                 const Face nf = sm.face(SurfaceMesh::opposite(g));
                 const bool gate = nf.is_valid() && !done[nf.idx];
                 gates.put(gate ? 1 : 0, 1);
                 if (!gate)
                     continue;
                 done[nf.idx] = 1;
-                const std::uint32_t x = id[sm.from_vertex(g).idx], y = id[sm.to_vertex(g).idx];
                 const std::uint32_t z = id[sm.to_vertex(sm.next(g)).idx];
                 const Vertex c = sm.to_vertex(sm.next(SurfaceMesh::opposite(g)));
+                front.candidates(x, y, closes);
                 const std::uint32_t ic = code_vertex(c, parallelogram(q, pos[x], pos[y], pos[z]));
-                out.mesh.triangles.push_back({y, x, ic});
+                add_face(y, x, ic);
                 queue.push_back({SurfaceMesh::opposite(g), false});
             }
         }
@@ -153,12 +294,21 @@ bool decode_base(const std::vector<std::string>& s, std::uint32_t vertices, std:
     out.mesh.triangles.reserve(faces);
 
     bool ok = true;
+    BaseFront front;
+    std::vector<std::uint32_t> closes;
     auto vertex = [&](const VertexPos& predicted) -> std::uint32_t {
         const std::uint64_t k = refs.varint();
-        if (!refs.ok || k > pos.size() || (k == 0 && pos.size() == vertices))
+        if (!refs.ok || (k == 0 && pos.size() == vertices))
             return ok = false, 0;
         if (k > 0)
-            return std::uint32_t(pos.size() - k);
+        {
+            if (k <= closes.size())
+                return closes[k - 1];
+            const std::uint64_t back = k - closes.size();
+            if (back > pos.size())
+                return ok = false, 0;
+            return std::uint32_t(pos.size() - back);
+        }
         std::uint64_t r[3];
         for (auto& x : r)
             x = get_bucket(residuals, raw, max_bucket);
@@ -166,10 +316,12 @@ bool decode_base(const std::vector<std::string>& s, std::uint32_t vertices, std:
         if (!residuals.ok || !raw.ok || !position_from_residuals(q, predicted, r, p))
             return ok = false, 0;
         pos.push_back(p);
+        front.vertices(pos.size());
         return std::uint32_t(pos.size() - 1);
     };
     auto add_face = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-        if (a == b || b == c || a == c)
+        // A repeated vertex or directed edge: not an oriented manifold.
+        if (a == b || b == c || a == c || !front.add_face(a, b, c))
             ok = false;
         out.mesh.triangles.push_back({a, b, c});
     };
@@ -182,6 +334,7 @@ bool decode_base(const std::vector<std::string>& s, std::uint32_t vertices, std:
         {
             queue.clear();
             head = 0;
+            closes.clear();
             const VertexPos start = pos.empty() ? storable_position(q, Eigen::Vector3f::Zero()) : pos.back();
             const std::uint32_t i0 = vertex(start);
             const std::uint32_t i1 = ok ? vertex(pos[i0]) : 0;
@@ -195,6 +348,9 @@ bool decode_base(const std::vector<std::string>& s, std::uint32_t vertices, std:
         const QueuedFace f = queue[head++];
         for (int k = f.root ? 0 : 1; k < 3 && ok; ++k)
         {
+            const std::uint32_t x = f.v[k], y = f.v[(k + 1) % 3], z = f.v[(k + 2) % 3];
+            if (front.used(y, x))
+                continue; // the face across is decoded already: no gate bit
             const std::uint64_t gate = gates.get(1);
             if (!gates.ok)
                 return why = "truncated base gates", false;
@@ -202,7 +358,7 @@ bool decode_base(const std::vector<std::string>& s, std::uint32_t vertices, std:
                 continue;
             if (out.mesh.triangles.size() == faces)
                 return why = "the base has more faces than it declares", false;
-            const std::uint32_t x = f.v[k], y = f.v[(k + 1) % 3], z = f.v[(k + 2) % 3];
+            front.candidates(x, y, closes);
             const std::uint32_t c = vertex(parallelogram(q, pos[x], pos[y], pos[z]));
             if (!ok)
                 break;

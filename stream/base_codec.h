@@ -2,10 +2,11 @@
 #pragma once
 /// \file
 /// The base block's mesh (stream/FORMAT.md, "Base payload"): faces in
-/// breadth-first order over edge adjacency, one gate bit per edge saying
-/// whether a new face lies across it, each face's third corner as "new
-/// vertex" or a back-reference, and each vertex's position as the residual of
-/// a parallelogram prediction, as mesh compression codecs do.
+/// breadth-first order over edge adjacency, a gate bit per edge whose face
+/// across is not decoded yet saying whether a new face lies across it, each
+/// face's third corner as "new vertex", one of the few vertices it can close
+/// against, or a back-reference, and each vertex's position as the residual
+/// of a parallelogram prediction, as mesh compression codecs do.
 
 #include "core/indexed_mesh.h"
 #include "stream/replay_mesh.h"

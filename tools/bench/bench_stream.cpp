@@ -276,7 +276,7 @@ int main(int argc, char** argv)
     std::vector<std::pair<std::string, fs::path>> meshes;
     std::set<std::string> seen;
     for (const char* n : {"femur", "fandisk", "cylinder_locally_refined", "elephant-with-holes", "three_peaks",
-                          "blobby", "knot1", "camel"})
+                          "blobby", "knot1", "camel", "anchor_dense"})
     {
         const fs::path p = fs::path(data) / (std::string(n) + ".off");
         if (fs::exists(p) && seen.insert(n).second)
