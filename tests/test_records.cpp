@@ -218,4 +218,67 @@ TEST_SUITE("stream")
                 CHECK(std::memcmp(writer.mesh().position(Vertex(0)).data(), want.p.data(), sizeof(float) * 3) == 0);
             }
     }
+
+    TEST_CASE("a mirrored split whose kept vertex decodes off the grid is refused, and the mesh stays as it was")
+    {
+        // RecordDecoder::apply's contract: on false the mesh is unchanged, here
+        // for the last field of a split, which only its prediction checks.
+        const IndexedMesh hex = fan(6, [](int i) { return i == 0 ? 0.5 : i == 3 ? 0.6 : 1.0; });
+        const Eigen::Vector3f new_pos(0.0f, -0.3f, 0.01f), kept_pos(0.0f, 0.3f, -0.01f);
+        ReplayMesh writer = replay_mesh(hex, 14);
+        RecordEncoder enc;
+        enc.split(writer, Vertex(0), Vertex(1), Vertex(4), new_pos, kept_pos);
+        const auto good = enc.take();
+        auto state = [](const ReplayMesh& r) {
+            std::vector<std::array<std::int64_t, 3>> pos;
+            for (std::uint32_t v = 0; v < r.next_id(); ++v)
+                if (r.is_live(v))
+                    pos.push_back({r.position(Vertex(v)).q[0], r.position(Vertex(v)).q[1], r.position(Vertex(v)).q[2]});
+            std::vector<std::array<std::uint32_t, 3>> faces;
+            for (std::uint32_t f = 0; f < r.mesh().faces_size(); ++f)
+                if (!r.mesh().is_deleted(Face(f)))
+                {
+                    Vertex t[3];
+                    r.mesh().face_vertices(Face(f), t);
+                    std::array<std::uint32_t, 3> a = {t[0].idx, t[1].idx, t[2].idx};
+                    std::rotate(a.begin(), std::min_element(a.begin(), a.end()), a.end());
+                    faces.push_back(a);
+                }
+            std::sort(faces.begin(), faces.end());
+            return std::tuple(r.next_id(), pos, faces);
+        };
+        for (const bool with_journal : {false, true})
+        {
+            CAPTURE(with_journal);
+            ReplayMesh reader = replay_mesh(hex, 14);
+            // The same record with k's residuals 20,000 grid steps off on every axis.
+            std::vector<std::string> bad(kRefinementSections);
+            bad[kSecTypes] = good[kSecTypes];
+            bad[kSecWingLeft] = good[kSecWingLeft];
+            bad[kSecWingRight] = good[kSecWingRight];
+            BitWriter raw;
+            put_bucket(bad[kSecCenters], raw, reader.cells().rank(0));
+            put_bucket(bad[kSecNewPos], raw, 0);
+            put_bucket(bad[kSecNewPos], raw, 0);
+            put_bucket(bad[kSecAlongNormal], raw, 0);
+            for (int k = 0; k < 3; ++k)
+                put_bucket(bad[kSecKeptPos], raw, 2 * 20000); // zigzag of +20,000
+            bad[kSecRawBits] = raw.take();
+            const auto before = state(reader);
+            std::vector<UndoEntry> journal;
+            RecordDecoder dec;
+            std::string why;
+            REQUIRE(dec.open(bad, 1, reader.quantization(), reader.coding(), why));
+            CHECK_FALSE(dec.apply(reader, with_journal ? &journal : nullptr, why));
+            CHECK(why.find("out of range") != std::string::npos);
+            CHECK(journal.empty());
+            CHECK(state(reader) == before);
+            // And it still takes the writer's record, to the writer's mesh.
+            RecordDecoder ok;
+            REQUIRE(ok.open(good, 1, reader.quantization(), reader.coding(), why));
+            REQUIRE_MESSAGE(ok.apply(reader, with_journal ? &journal : nullptr, why), why);
+            CHECK(journal.size() == (with_journal ? 1u : 0u));
+            CHECK(state(reader) == state(writer));
+        }
+    }
 }
