@@ -81,9 +81,11 @@ TEST_SUITE("stream")
             {"cone of valence 40", cone(40)},
             {"two components", disjoint(uv_sphere(6, 8), cone(12))},
         };
-        for (const auto& [name, mesh] : meshes)
+        for (const auto& entry : meshes)
             for (const int bits : {0, 12})
             {
+                const std::string& name = entry.first; // not a structured binding: CAPTURE is a lambda (clang 14)
+                const IndexedMesh& mesh = entry.second;
                 CAPTURE(name);
                 CAPTURE(bits);
                 const Quantization q = grid_for(mesh, bits);
