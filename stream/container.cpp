@@ -91,7 +91,7 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
     }
     h.quantization_bits = b[48];
     h.cell_bits = b[49];
-    if ((h.flags & ~(kFlagQuantized | kFlagSplitModes | kFlagKeptByEquation4)) != 0 ||
+    if ((h.flags & ~(kFlagQuantized | kFlagSplitModes | kFlagKeptByEquation4 | kFlagRightWingOpposite)) != 0 ||
         (h.kept_by_equation4() && !h.quantized()))
         return why = "unsupported stream flags " + std::to_string(h.flags), false;
     for (int i = 0; i < 3; ++i)

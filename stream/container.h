@@ -27,6 +27,7 @@ struct FileHeader
     bool quantized() const { return (flags & kFlagQuantized) != 0; }
     bool split_modes() const { return (flags & kFlagSplitModes) != 0; }
     bool kept_by_equation4() const { return (flags & kFlagKeptByEquation4) != 0; }
+    bool right_wing_by_opposition() const { return (flags & kFlagRightWingOpposite) != 0; }
     Quantization quantization() const;
 };
 

@@ -28,6 +28,7 @@ StreamInfo stream_info(const FileHeader& h)
     s.quantization = h.quantization();
     s.split_modes = h.split_modes();
     s.kept_by_equation4 = h.kept_by_equation4();
+    s.right_wing_by_opposition = h.right_wing_by_opposition();
     s.cell_bits = h.cell_bits;
     return s;
 }
@@ -35,7 +36,7 @@ StreamInfo stream_info(const FileHeader& h)
 RecordCoding record_coding(const StreamInfo& info)
 {
     return RecordCoding{info.split_modes ? SplitPrediction::per_split : SplitPrediction::mirror,
-                        info.kept_by_equation4, info.cell_bits};
+                        info.kept_by_equation4, info.cell_bits, info.right_wing_by_opposition};
 }
 
 BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t first_record)

@@ -70,6 +70,52 @@ void for_each_distance_key(const ReplayMesh& m, Vertex kept, std::span<const Hal
     }
 }
 
+// Calls each(key) for the ring's entries other than the left wing il, in ring
+// order: the key orders them by distance from the point opposite the left
+// wing at half its distance, k − (left − k) / 2 (as |2 e_i + e_left|², e the
+// offsets from k), where a mirrored split's right wing mostly is.
+template <class Each>
+void for_each_opposite_key(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, int il, Each&& each)
+{
+    const std::size_t n = ring.size();
+    if (m.quantized())
+    {
+        // |2 e_i + e_left| < 3 · 2^bits per axis: grids finer than 19 bits
+        // lose low bits, so that three squares stay below 2^43.
+        const unsigned shift = unsigned(std::max(0, m.quantization().bits - 19));
+        const std::uint32_t* ids = m.ring_ids().data();
+        const auto& c = m.grid_point(kept);
+        const auto& l = m.grid_point(Vertex(ids[il]));
+        const std::int64_t lx = std::int64_t(l[0]) - c[0], ly = std::int64_t(l[1]) - c[1], lz = std::int64_t(l[2]) - c[2];
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            if (int(i) == il)
+                continue;
+            const auto& g = m.grid_point(Vertex(ids[i]));
+            const std::int64_t x = (2 * (std::int64_t(g[0]) - c[0]) + lx) >> shift,
+                               y = (2 * (std::int64_t(g[1]) - c[1]) + ly) >> shift,
+                               z = (2 * (std::int64_t(g[2]) - c[2]) + lz) >> shift;
+            each(((std::uint64_t(x * x) + std::uint64_t(y * y) + std::uint64_t(z * z)) << kIndexBits) | i);
+        }
+        return;
+    }
+    const Eigen::Vector3f& c = m.mesh().position(kept);
+    const Eigen::Vector3f& l = m.mesh().position(m.mesh().to_vertex(ring[std::size_t(il)]));
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        if (int(i) == il)
+            continue;
+        const Eigen::Vector3f& p = m.mesh().position(m.mesh().to_vertex(ring[i]));
+        double d = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            const double x = 2.0 * (double(p[k]) - double(c[k])) + (double(l[k]) - double(c[k]));
+            d += x * x;
+        }
+        each((std::uint64_t(std::bit_cast<std::uint32_t>(float(d))) << kIndexBits) | i);
+    }
+}
+
 } // namespace
 
 bool WingsByDistance::load(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
@@ -93,11 +139,11 @@ namespace {
 // The ring index of the key of rank R, in one pass: the R + 1 smallest keys
 // so far, in order, each key passing down the list as a branchless
 // insertion (keys are distinct: their low bits are the index).
-template <std::size_t R> int key_of_rank(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring)
+template <std::size_t R, class ForEachKey> int key_of_rank(ForEachKey&& for_each_key)
 {
     std::uint64_t least[R + 1];
     std::fill(least, least + R + 1, kTaken);
-    for_each_distance_key(m, kept, ring, [&](std::uint64_t key) {
+    for_each_key([&](std::uint64_t key) {
         for (std::size_t j = 0; j <= R; ++j) // unrolled: R is a constant
         {
             const std::uint64_t held = least[j];
@@ -109,32 +155,67 @@ template <std::size_t R> int key_of_rank(const ReplayMesh& m, Vertex kept, std::
     return int(least[R] & kIndexMask);
 }
 
+// key_of_rank for a rank known at run time, below WingsByDistance::kFewRanks.
+template <class ForEachKey> int key_of_small_rank(std::uint64_t rank, ForEachKey&& for_each_key)
+{
+    switch (rank)
+    {
+    case 0:
+        return key_of_rank<0>(for_each_key);
+    case 1:
+        return key_of_rank<1>(for_each_key);
+    case 2:
+        return key_of_rank<2>(for_each_key);
+    case 3:
+        return key_of_rank<3>(for_each_key);
+    default:
+        return -1;
+    }
+}
+
 } // namespace
 
 int WingsByDistance::nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t rank)
 {
     if (ring.empty() || ring.size() > kIndexMask || rank >= ring.size())
         return -1;
-    switch (rank)
+    return key_of_small_rank(rank, [&](auto&& each) { for_each_distance_key(m, kept, ring, each); });
+}
+
+bool WingsByDistance::load_opposite(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, int left)
+{
+    const std::size_t n = ring.size();
+    if (n > kIndexMask || left < 0 || std::size_t(left) >= n)
+        return false;
+    if (keys_.size() < n)
     {
-    case 0:
-        return key_of_rank<0>(m, kept, ring);
-    case 1:
-        return key_of_rank<1>(m, kept, ring);
-    case 2:
-        return key_of_rank<2>(m, kept, ring);
-    case 3:
-        return key_of_rank<3>(m, kept, ring);
-    default:
-        return -1;
+        keys_.resize(n);
+        scratch_.resize(n);
     }
+    n_ = int(n) - 1;
+    std::uint64_t* keys = keys_.data();
+    for_each_opposite_key(m, kept, ring, left, [&](std::uint64_t key) { *keys++ = key; });
+    return true;
+}
+
+int WingsByDistance::opposite(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, int left,
+                              std::uint64_t rank)
+{
+    if (ring.size() > kIndexMask || left < 0 || std::size_t(left) >= ring.size() || rank + 1 >= ring.size())
+        return -1;
+    return key_of_small_rank(rank, [&](auto&& each) { for_each_opposite_key(m, kept, ring, left, each); });
 }
 
 std::uint64_t WingsByDistance::rank_of(int i) const
 {
+    // The key of ring index i (its low bits), then how many are smaller.
+    std::uint64_t key = kTaken;
+    for (int j = 0; j < n_; ++j)
+        if ((keys_[std::size_t(j)] & kIndexMask) == std::uint64_t(i))
+            key = keys_[std::size_t(j)];
     std::uint64_t r = 0;
     for (int j = 0; j < n_; ++j)
-        r += keys_[std::size_t(j)] < keys_[std::size_t(i)];
+        r += keys_[std::size_t(j)] < key;
     return r;
 }
 
@@ -271,10 +352,21 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
             swapped = true;
         }
         put_varint(sec_[kSecWingLeft], std::min(rank_left, rank_right));
+        if (m.coding().right_wing_by_opposition)
+        {
+            // The right wing by its distance from the point opposite the left one.
+            if (!wings_.load_opposite(m, kept, ring, il))
+                throw InvalidArgument("stream: a vertex split's kept vertex has too many neighbours");
+            put_varint(sec_[kSecWingRight], 1 + wings_.rank_of(ir));
+        }
+        else
+            put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
     }
     else
+    {
         put_varint(sec_[kSecWingLeft], std::uint64_t(il >= 0 ? il : n));
-    put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
+        put_varint(sec_[kSecWingRight], wing_right_code(il, ir, n));
+    }
     if (m.split_modes())
         sec_[kSecKeptPos].push_back(char(mode));
     // The raw bits follow the order of prediction when a mode byte says it;
@@ -364,6 +456,7 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
     quantized_ = quantization.enabled();
     split_modes_ = coding.prediction == SplitPrediction::per_split;
     kept_by_equation4_ = coding.kept_by_equation4 && quantized_;
+    right_wing_by_opposition_ = coding.right_wing_by_opposition;
     remaining_ = count;
     prev_rank_ = 0;
     return true;
@@ -466,6 +559,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         if (!m.split_modes())
             f.mode = m.implied_mode(v, interior); // read() stored the new vertex's residuals first either way
         int il = f.code[0] < n ? int(f.code[0]) : -1, ir = -1;
+        const bool opposite = interior && f.mode == KeptVertex::mirrored && right_wing_by_opposition_;
         if (interior && f.mode == KeptVertex::mirrored)
         {
             // The left wing's rank by distance (WingsByDistance).
@@ -475,7 +569,17 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             if (il < 0)
                 return why = "vertex split: bad left wing", false;
         }
-        if (interior)
+        if (opposite)
+        {
+            // The right wing's rank by distance from the point opposite the left one.
+            const std::uint64_t rank = f.code[1] - 1;
+            ir = rank < WingsByDistance::kFewRanks ? WingsByDistance::opposite(m, v, ring, il, rank) // one pass
+                 : wings_.load_opposite(m, v, ring, il) ? wings_.at_rank(rank)
+                                                         : -1;
+            if (ir < 0)
+                return why = "vertex split: bad right wing", false;
+        }
+        else if (interior && !opposite)
         {
             const std::int64_t off = unzigzag(f.code[1] - 1) + std::int64_t(n / 2);
             if (off < 1 || off >= std::int64_t(n))

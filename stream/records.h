@@ -40,6 +40,16 @@ public:
     /// kFewRanks, rank >= the ring's size, or the ring has 2^21 entries or more.
     static int nearest(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, std::uint64_t rank = 0);
 
+    /// As load(), for the right wing of a mirrored split whose left wing is
+    /// ring index `left`: the other entries, by distance from the point
+    /// opposite the left wing at half its distance from k (FORMAT.md,
+    /// "Wings"). rank_of() and at_rank() then rank those n − 1 entries.
+    bool load_opposite(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, int left);
+    /// at_rank(rank) after load_opposite(), in one pass; -1 when rank >=
+    /// kFewRanks or rank >= n − 1.
+    static int opposite(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, int left,
+                        std::uint64_t rank);
+
 private:
     /// Per ring index i: distance key << 21 | i, so that keys are distinct
     /// and order by distance, then index. The distance key is below 2^42:
@@ -126,6 +136,7 @@ private:
     bool quantized_ = false; // positions' last buckets in kSecAlongNormal
     bool split_modes_ = false;
     bool kept_by_equation4_ = false; // the kept vertex's last bucket in kSecKeptPos
+    bool right_wing_by_opposition_ = false;
     std::uint32_t remaining_ = 0;
     std::int64_t prev_rank_ = 0;
 };

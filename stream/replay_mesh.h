@@ -85,6 +85,10 @@ struct RecordCoding
     bool kept_by_equation4 = false;
     /// VertexCells; 0 unless quantized.
     unsigned cell_bits = 0;
+    /// A mirrored interior split's right wing is ranked by distance from the
+    /// point opposite its left wing (header flag bit 3), else coded by its
+    /// offset in the ring.
+    bool right_wing_by_opposition = false;
 };
 
 /// The tangent plane of a vertex's fan in a quantized stream, for positions

@@ -47,6 +47,14 @@ struct WriteOptions
     /// Quantized streams: how a vertex split that undoes an equation-4
     /// collapse predicts its kept vertex (KeptPrediction).
     KeptPrediction kept_prediction = KeptPrediction::equation4;
+    /// How a vertex split that undoes an equation-4 collapse names its right
+    /// wing: true, by its distance from the point opposite the left wing
+    /// (header flag bit 3; 0.1-0.9% smaller 14-bit levels on the shared
+    /// meshes, 2.5% on the cylinder and a 1M-triangle sphere, for about 7%
+    /// of the replay speed), unless the stream has split modes (hierarchies
+    /// of mostly half-edge collapses, where it measured up to 0.26% larger);
+    /// false, by its offset in the ring (README).
+    bool right_wing_by_opposition = true;
     /// Quantized streams: records name vertices by their rank in cells of
     /// 2^cell_bits grid steps per axis (stream/vertex_cells.h), 0..5 (0: by
     /// vertex number); −1: chosen by the size of the largest state (0 up to
@@ -88,6 +96,9 @@ struct StreamInfo
     /// Quantized: kept vertices are predicted by inverting equation 4
     /// (KeptPrediction::equation4), else by the mirror image.
     bool kept_by_equation4 = false;
+    /// Mirrored splits rank their right wing by distance from the point
+    /// opposite the left one (WriteOptions::right_wing_by_opposition).
+    bool right_wing_by_opposition = false;
     /// Records name their first vertex by rank in cells of 2^cell_bits grid
     /// steps per axis (stream/vertex_cells.h); 0: by vertex number.
     unsigned cell_bits = 0;

@@ -113,7 +113,16 @@ public:
             fh.bbox_min[i] = lo[i];
             fh.bbox_max[i] = hi[i];
         }
-        if (collapses_mostly_keep_a_vertex())
+        const bool half_edge = collapses_mostly_keep_a_vertex();
+        // Not with split modes: there the mirrored splits are the few whose
+        // half-edge collapses would make thin faces, and the ring offset
+        // names their right wings in fewer bits (up to 0.26%, hybrid).
+        if (opt_.right_wing_by_opposition && !half_edge)
+        {
+            fh.flags |= kFlagRightWingOpposite;
+            right_wing_by_opposition_ = true;
+        }
+        if (half_edge)
         {
             fh.flags |= kFlagSplitModes;
             prediction_ = detail::SplitPrediction::per_split;
@@ -224,7 +233,8 @@ private:
         for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
             if (compact[v] != Vertex::invalid_index)
                 to_reader_[v] = reader_id[compact[v]];
-        reader_.reset(decoded.mesh, decoded.grid, quant_, detail::RecordCoding{prediction_, kept_by_equation4_, cell_bits_});
+        reader_.reset(decoded.mesh, decoded.grid, quant_, detail::RecordCoding{prediction_, kept_by_equation4_, cell_bits_,
+                                                                                right_wing_by_opposition_});
         block(BlockKind::base, true, std::uint16_t(coarsest), sections, std::uint32_t(decoded.mesh.n_vertices()),
               std::uint32_t(decoded.mesh.n_faces()), exact_state(reader_.mesh(), level_error(coarsest)));
     }
@@ -451,6 +461,7 @@ private:
     unsigned cell_bits_ = 0; // VertexCells
     detail::SplitPrediction prediction_ = detail::SplitPrediction::mirror;
     bool kept_by_equation4_ = false;
+    bool right_wing_by_opposition_ = false;
     float snap_error_ = 0;
     SurfaceMesh run_;                      // builder handles, for scheduling
     std::vector<std::uint32_t> to_reader_; // builder handle -> reader number

@@ -201,6 +201,10 @@ TEST_SUITE("cli")
               std::string::npos);
         CHECK(run("info " + (d / "f.mrs").string() + " --json", d).out.find("\"kept_prediction\": \"mirror\"") !=
               std::string::npos);
+        CHECK(run("info " + (d / "q.mrs").string() + " --json", d).out.find("\"right_wing\": \"opposite\"") !=
+              std::string::npos);
+        CHECK(run("info " + (d / "f.mrs").string() + " --json", d).out.find("\"right_wing\": \"offset\"") !=
+              std::string::npos);
         CHECK(run("info " + (d / "f.mrs").string(), d).out.find("--fast-replay") != std::string::npos);
         REQUIRE(run("extract " + (d / "q.mrs").string() + " -o " + (d / "q.ply").string() + " --level 1 -q", d).code ==
                 0);

@@ -164,6 +164,83 @@ TEST_SUITE("stream")
         }
     }
 
+    TEST_CASE("right wings by opposition: ranked by distance from the point opposite the left wing, at half its "
+              "distance")
+    {
+        // The key written out: |2 (p_i − k) + (p_left − k)|², on the grid
+        // without the low bits of grids finer than 19 bits; lossless, as f32.
+        auto opposite_key = [](const ReplayMesh& m, Vertex k, Vertex left, Vertex v) -> std::uint64_t {
+            const VertexPos c = m.position(k), l = m.position(left), p = m.position(v);
+            if (m.quantized())
+            {
+                const unsigned shift = unsigned(std::max(0, m.quantization().bits - 19));
+                std::uint64_t d = 0;
+                for (int a = 0; a < 3; ++a)
+                {
+                    const std::int64_t x = (2 * (p.q[a] - c.q[a]) + (l.q[a] - c.q[a])) >> shift;
+                    d += std::uint64_t(x * x);
+                }
+                return d;
+            }
+            double d = 0;
+            for (int a = 0; a < 3; ++a)
+            {
+                const double x = 2.0 * (double(p.p[a]) - double(c.p[a])) + (double(l.p[a]) - double(c.p[a]));
+                d += x * x;
+            }
+            return std::bit_cast<std::uint32_t>(float(d));
+        };
+        gen::SphereOptions so;
+        so.frequency = 6;
+        so.bump_amplitude = 0.2f;
+        const IndexedMesh sphere = gen::make_sphere(so);
+        for (const int bits : {0, 8, 14, 30})
+        {
+            CAPTURE(bits);
+            ReplayMesh m = replay_mesh(sphere, bits);
+            WingsByDistance w;
+            for (std::uint32_t v = 0; v < m.mesh().vertices_size(); ++v)
+            {
+                const auto ring = m.ring(Vertex(v));
+                const int n = int(ring.size());
+                for (int left = 0; left < n; ++left)
+                {
+                    REQUIRE(w.load_opposite(m, Vertex(v), ring, left));
+                    std::vector<std::tuple<std::uint64_t, int>> want;
+                    const Vertex lv = m.mesh().to_vertex(ring[std::size_t(left)]);
+                    for (int i = 0; i < n; ++i)
+                        if (i != left)
+                            want.emplace_back(opposite_key(m, Vertex(v), lv, m.mesh().to_vertex(ring[std::size_t(i)])), i);
+                    std::sort(want.begin(), want.end());
+                    for (std::size_t r = 0; r < want.size(); ++r)
+                    {
+                        const int i = std::get<1>(want[r]);
+                        REQUIRE(w.rank_of(i) == r);
+                        REQUIRE(w.at_rank(r) == i);
+                        REQUIRE(WingsByDistance::opposite(m, Vertex(v), ring, left, r) ==
+                                (r < WingsByDistance::kFewRanks ? i : -1));
+                    }
+                    CHECK(w.at_rank(want.size()) == -1);
+                    CHECK(WingsByDistance::opposite(m, Vertex(v), ring, left, want.size()) == -1);
+                }
+            }
+        }
+        // A hexagon stretched along the x axis, as an equation-4 collapse
+        // leaves it: the neighbours across the axis are nearest, and the one
+        // opposite the left wing is the right wing, of rank 0.
+        const IndexedMesh hex = fan(6, [](int i) { return i == 0 || i == 3 ? 1.6 : 1.0; });
+        ReplayMesh flat = replay_mesh(hex, 14);
+        const auto ring = flat.ring(Vertex(0));
+        auto index_of = [&](std::uint32_t base_vertex) {
+            for (std::size_t i = 0; i < ring.size(); ++i)
+                if (flat.mesh().to_vertex(ring[i]).idx == base_vertex)
+                    return int(i);
+            return -1;
+        };
+        for (const auto& wings : {std::pair{2u, 5u}, std::pair{3u, 6u}, std::pair{5u, 2u}})
+            CHECK(WingsByDistance::opposite(flat, Vertex(0), ring, index_of(wings.first), 0) == index_of(wings.second));
+    }
+
     TEST_CASE("a mirrored split is coded with its nearer wing on the left, swapped if need be, and decodes to the "
               "writer's mesh")
     {

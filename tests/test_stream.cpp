@@ -216,25 +216,32 @@ TEST_SUITE("stream")
             std::size_t tile;
             int cell_bits;
             stream::KeptPrediction kept = stream::KeptPrediction::equation4;
+            bool opposite = true; // right wings by opposition
         };
-        constexpr auto mirror = stream::KeptPrediction::mirror; // build --fast-replay
+        constexpr auto mirror = stream::KeptPrediction::mirror; // build --fast-replay, with opposite false
+        constexpr auto eq4 = stream::KeptPrediction::equation4;
         for (const Config c : {Config{8, 0, -1}, Config{14, 0, -1}, Config{30, 0, -1}, Config{14, 256, -1},
                                Config{14, 0, 3}, Config{14, 256, 3}, Config{30, 256, 5}, Config{8, 0, 1},
-                               Config{8, 0, -1, mirror}, Config{14, 0, -1, mirror}, Config{30, 256, 5, mirror}})
+                               Config{8, 0, -1, mirror, false}, Config{14, 0, -1, mirror, false},
+                               Config{30, 256, 5, mirror, false}, Config{14, 0, -1, mirror, true},
+                               Config{14, 0, -1, eq4, false}})
         {
             CAPTURE(c.bits);
             CAPTURE(c.tile);
             CAPTURE(c.cell_bits);
             CAPTURE(int(c.kept));
+            CAPTURE(c.opposite);
             stream::WriteOptions wo = quantized(c.bits, 4096, c.cell_bits);
             wo.tile_vertices = c.tile;
             wo.kept_prediction = c.kept;
+            wo.right_wing_by_opposition = c.opposite;
             const std::string bytes = stream::encode(h, wo);
             CHECK(bytes == stream::encode(h, wo));
             const stream::Decoder full = decode(bytes, bytes.size());
             REQUIRE(full.error().empty());
             REQUIRE(full.complete());
             CHECK(full.info().kept_by_equation4 == (c.kept == stream::KeptPrediction::equation4));
+            CHECK(full.info().right_wing_by_opposition == c.opposite);
             const stream::Quantization& q = full.info().quantization;
             REQUIRE(q.bits == c.bits);
             if (c.cell_bits >= 0)
@@ -263,7 +270,8 @@ TEST_SUITE("stream")
                 CHECK(worst <= 0.5 * q.step * (1 + 1e-9));
             }
             if (c.bits == 14 && c.tile == 0 && c.cell_bits < 0)
-                MESSAGE("fandisk, 14 bits, kept prediction " << int(c.kept) << ": " << bytes.size() << " bytes, "
+                MESSAGE("fandisk, 14 bits, kept prediction " << int(c.kept) << ", right wings by opposition "
+                                                             << c.opposite << ": " << bytes.size() << " bytes, "
                                              << 8.0 * double(bytes.size()) / double(m.n_vertices())
                                              << " bits per input vertex; lossless: " << stream::encode(h).size()
                                              << " bytes");
@@ -281,6 +289,16 @@ TEST_SUITE("stream")
         lossless_mirror.kept_prediction = stream::KeptPrediction::mirror;
         CHECK(stream::encode(h, lossless_mirror) == lossless);
         CHECK_FALSE(decode(lossless, lossless.size()).info().kept_by_equation4);
+        // Right wings by their ring offset in a lossless stream: another
+        // stream, the same finest state, bit for bit.
+        stream::WriteOptions lossless_offset;
+        lossless_offset.right_wing_by_opposition = false;
+        const std::string offset = stream::encode(h, lossless_offset);
+        CHECK(offset != lossless);
+        CHECK(decode(lossless, lossless.size()).info().right_wing_by_opposition);
+        CHECK_FALSE(decode(offset, offset.size()).info().right_wing_by_opposition);
+        CHECK(test::canonical(decode(offset, offset.size()).mesh().to_indexed()) ==
+              test::canonical(decode(lossless, lossless.size()).mesh().to_indexed()));
     }
 
     TEST_CASE("prefixes decode to states the full stream passes through, further as they grow")
@@ -398,6 +416,18 @@ TEST_SUITE("stream")
             // the kept-prediction flag toggled, with a valid checksum: refused
             // on a lossless stream; on a quantized one, records predicted
             // the other way (an error, or another valid mesh)
+            // the right-wing flag toggled: records read the other way (an
+            // error, or another valid mesh)
+            {
+                std::string other = good;
+                other[6] = char(other[6] ^ stream::kFlagRightWingOpposite);
+                const std::uint64_t sum = XXH64(other.data(), 56, 0);
+                std::memcpy(other.data() + 56, &sum, 8);
+                stream::Decoder d = decode(other, other.size());
+                d.finish();
+                if (d.has_mesh())
+                    CHECK(d.mesh().is_valid());
+            }
             {
                 std::string other = good;
                 other[6] = char(other[6] ^ stream::kFlagKeptByEquation4);
@@ -747,6 +777,7 @@ TEST_SUITE("stream")
         levels_only.down_to_input = false;
         const std::string a = stream::encode(plane, levels_only);
         CHECK_FALSE(decode(a, a.size()).info().split_modes);
+        CHECK(decode(a, a.size()).info().right_wing_by_opposition);
         // Kept vertices as mirror images (build --fast-replay), as streams
         // coded them before equation 4 was inverted: half-edge collapses
         // were then the way to a small stream; inverting equation 4 takes
@@ -780,6 +811,7 @@ TEST_SUITE("stream")
                 const stream::Decoder full = decode(bytes, bytes.size());
                 REQUIRE(full.error().empty());
                 CHECK(full.info().split_modes);
+                CHECK_FALSE(full.info().right_wing_by_opposition); // the writer keeps ring offsets with split modes
                 const stream::Quantization& q = full.info().quantization;
                 CHECK(test::canonical(full.mesh().to_indexed()) == test::canonical(bits ? snapped(m, q) : m));
                 for (std::size_t k = 0; k < h.levels.size(); ++k)

@@ -162,9 +162,10 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
     stream::WriteOptions wt = wq;
     wt.tile_vertices = 4096;
     const std::string tiled_q14 = stream::encode(h, wt);
-    // build --fast-replay: kept vertices by the mirror image, not equation 4.
+    // build --fast-replay: kept vertices by the mirror image, not equation 4, and right wings by offset.
     stream::WriteOptions wf = wq, wlf = wl;
     wf.kept_prediction = wlf.kept_prediction = stream::KeptPrediction::mirror;
+    wf.right_wing_by_opposition = wlf.right_wing_by_opposition = false;
     const std::string fast_q14 = stream::encode(h, wf), levels_fast = stream::encode(h, wlf);
     const int repeat = in.n_faces() > 200000 ? std::min(opt.repeat, 3) : opt.repeat;
     std::vector<std::uint64_t> records;

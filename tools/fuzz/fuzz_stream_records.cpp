@@ -5,7 +5,7 @@
 // lossless or 10-bit quantized), then one refinement block whose sections
 // are cut from the fuzzer's bytes, packed and checksummed as the writer
 // does, with or without split modes and cells (first byte) and kept vertices
-// by equation 4 (the top bit of the second: off). Decoder and
+// by equation 4 (the top bit of the second: off) and right wings by opposition (its bit 6: off). Decoder and
 // Replayer (forwards, then back to the base) must end on a valid mesh or
 // report an error; a crash, a sanitizer report, another exception or an
 // invalid mesh is a bug.
@@ -101,6 +101,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             h.cell_bits = std::uint8_t(1 + (data[0] >> 3) % 5);
         if ((data[1] & 0x80) && h.quantized()) // kept vertices by the mirror image, not equation 4
             h.flags &= std::uint16_t(~kFlagKeptByEquation4);
+        if (data[1] & 0x40) // right wings by their offset in the ring, not by opposition
+            h.flags &= std::uint16_t(~kFlagRightWingOpposite);
         h.blocks = 2;
         h.records = records;
         const std::string bytes = sd::serialize(h) + seed.base_block + sd::serialize_block(b, payload);

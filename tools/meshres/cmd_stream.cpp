@@ -62,6 +62,7 @@ int run_build(const BuildArgs& a)
     w.down_to_input = !a.stop_at_level0;
     w.tile_vertices = a.tile_vertices;
     w.kept_prediction = a.fast_replay ? stream::KeptPrediction::mirror : stream::KeptPrediction::equation4;
+    w.right_wing_by_opposition = !a.fast_replay;
     const std::string bytes = stream::encode(h, w);
     write_text(a.output, bytes);
     if (!a.quiet)
@@ -103,6 +104,8 @@ int run_info(const InfoArgs& a)
     j["split_modes"] = si.split_modes;
     if (si.quantization.enabled())
         j["kept_prediction"] = si.kept_by_equation4 ? "equation4" : "mirror";
+    // Flag bit 3: mirrored splits rank their right wing by distance from the left one's opposite.
+    j["right_wing"] = si.right_wing_by_opposition ? "opposite" : "offset";
     j["bbox"] = {{si.bbox_min[0], si.bbox_min[1], si.bbox_min[2]}, {si.bbox_max[0], si.bbox_max[1], si.bbox_max[2]}};
     if (!r.error().empty())
         j["error"] = r.error();
@@ -274,7 +277,8 @@ Command add_build(CLI::App& app)
             "N"));
     sub->add_flag("--fast-replay", args->fast_replay,
                   "Quantized streams: predict each split's kept vertex as the mirror image of the new one instead "
-                  "of inverting equation 4: replay about 1.5x faster, the levels 13-25% larger at 14 bits");
+                  "of inverting equation 4, and name its right wing by its place in the ring: replay about 1.5x "
+                  "faster, the levels 13-25% larger at 14 bits");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
