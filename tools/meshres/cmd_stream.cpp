@@ -278,7 +278,7 @@ Command add_build(CLI::App& app)
     sub->add_flag("--fast-replay", args->fast_replay,
                   "Quantized streams: predict each split's kept vertex as the mirror image of the new one instead "
                   "of inverting equation 4, and name its right wing by its place in the ring: replay about 1.5x "
-                  "faster, the levels 13-25% larger at 14 bits");
+                  "faster, the levels 14-26% larger at 14 bits");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
