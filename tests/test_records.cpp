@@ -56,6 +56,16 @@ std::uint64_t distance_key(const ReplayMesh& m, Vertex a, Vertex b)
     return std::bit_cast<std::uint32_t>(float(d));
 }
 
+// A bumpy 6-frequency sphere on a grid of `bits` (lossless for 0): rings of
+// many shapes.
+ReplayMesh bumpy_sphere(int bits)
+{
+    gen::SphereOptions so;
+    so.frequency = 6;
+    so.bump_amplitude = 0.2f;
+    return replay_mesh(gen::make_sphere(so), bits);
+}
+
 // A flat fan: a centre and `n` neighbours on a circle, neighbour i at
 // radius radius_of(i).
 IndexedMesh fan(int n, double (*radius_of)(int))
@@ -116,14 +126,10 @@ TEST_SUITE("stream")
 
     TEST_CASE("wings by distance: at_rank inverts rank_of, in the order of distance then ring index")
     {
-        gen::SphereOptions so;
-        so.frequency = 6;
-        so.bump_amplitude = 0.2f;
-        const IndexedMesh sphere = gen::make_sphere(so);
         for (const int bits : {0, 8, 14, 30})
         {
             CAPTURE(bits);
-            ReplayMesh m = replay_mesh(sphere, bits);
+            ReplayMesh m = bumpy_sphere(bits);
             WingsByDistance w;
             int rings = 0;
             for (std::uint32_t v = 0; v < m.mesh().vertices_size(); ++v)
@@ -190,14 +196,10 @@ TEST_SUITE("stream")
             }
             return std::bit_cast<std::uint32_t>(float(d));
         };
-        gen::SphereOptions so;
-        so.frequency = 6;
-        so.bump_amplitude = 0.2f;
-        const IndexedMesh sphere = gen::make_sphere(so);
         for (const int bits : {0, 8, 14, 30})
         {
             CAPTURE(bits);
-            ReplayMesh m = replay_mesh(sphere, bits);
+            ReplayMesh m = bumpy_sphere(bits);
             WingsByDistance w;
             for (std::uint32_t v = 0; v < m.mesh().vertices_size(); ++v)
             {

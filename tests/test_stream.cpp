@@ -413,26 +413,28 @@ TEST_SUITE("stream")
                 else if (d.has_mesh()) // other ranks: records that do not fit, or another valid mesh
                     CHECK(d.mesh().is_valid());
             }
-            // the kept-prediction flag toggled, with a valid checksum: refused
-            // on a lossless stream; on a quantized one, records predicted
-            // the other way (an error, or another valid mesh)
-            // the right-wing flag toggled: records read the other way (an
-            // error, or another valid mesh)
-            {
+            // A header flag toggled, with a valid checksum.
+            auto toggled = [&](std::uint16_t flag) {
                 std::string other = good;
-                other[6] = char(other[6] ^ stream::kFlagRightWingOpposite);
+                other[6] = char(other[6] ^ flag);
                 const std::uint64_t sum = XXH64(other.data(), 56, 0);
                 std::memcpy(other.data() + 56, &sum, 8);
+                return other;
+            };
+            // the right-wing flag: records read the other way (an error, or
+            // another valid mesh)
+            {
+                const std::string other = toggled(stream::kFlagRightWingOpposite);
                 stream::Decoder d = decode(other, other.size());
                 d.finish();
                 if (d.has_mesh())
                     CHECK(d.mesh().is_valid());
             }
+            // the kept-prediction flag: refused on a lossless stream; on a
+            // quantized one, records predicted the other way (an error, or
+            // another valid mesh)
             {
-                std::string other = good;
-                other[6] = char(other[6] ^ stream::kFlagKeptByEquation4);
-                const std::uint64_t sum = XXH64(other.data(), 56, 0);
-                std::memcpy(other.data() + 56, &sum, 8);
+                const std::string other = toggled(stream::kFlagKeptByEquation4);
                 stream::Decoder d = decode(other, other.size());
                 d.finish();
                 if (bits == 0)
