@@ -579,7 +579,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             if (ir < 0)
                 return why = "vertex split: bad right wing", false;
         }
-        else if (interior && !opposite)
+        else if (interior)
         {
             const std::int64_t off = unzigzag(f.code[1] - 1) + std::int64_t(n / 2);
             if (off < 1 || off >= std::int64_t(n))

@@ -42,8 +42,8 @@ public:
 
     /// As load(), for the right wing of a mirrored split whose left wing is
     /// ring index `left`: the other entries, by distance from the point
-    /// opposite the left wing at half its distance from k (FORMAT.md,
-    /// "Wings"). rank_of() and at_rank() then rank those n − 1 entries.
+    /// opposite the left wing at half its distance from k (FORMAT.md, "Right
+    /// wings by opposition"). rank_of() and at_rank() then rank those n − 1.
     bool load_opposite(const ReplayMesh& m, Vertex kept, std::span<const Halfedge> ring, int left);
     /// at_rank(rank) after load_opposite(), in one pass; -1 when rank >=
     /// kFewRanks or rank >= n − 1.
