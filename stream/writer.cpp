@@ -8,6 +8,7 @@
 #include "core/io/atomic_file.h"
 #include "core/metrics/edge_stats.h"
 #include "stream/base_codec.h"
+#include "stream/block_decode.h"
 #include "stream/container.h"
 #include "stream/records.h"
 #include "stream/schedule.h"
@@ -100,10 +101,7 @@ public:
         {
             fh.flags = kFlagQuantized;
             if (opt_.kept_prediction == KeptPrediction::equation4)
-            {
                 fh.flags |= kFlagKeptByEquation4;
-                kept_by_equation4_ = true;
-            }
             fh.quantization_bits = std::uint8_t(opt_.quantize_bits);
             fh.cell_bits = std::uint8_t(opt_.cell_bits >= 0 ? unsigned(opt_.cell_bits)
                                                             : cell_bits_for(largest_state(), opt_.tile_vertices));
@@ -118,17 +116,12 @@ public:
         // half-edge collapses would make thin faces, and the ring offset
         // names their right wings in fewer bits (up to 0.26%, hybrid).
         if (opt_.right_wing_by_opposition && !half_edge)
-        {
             fh.flags |= kFlagRightWingOpposite;
-            right_wing_by_opposition_ = true;
-        }
         if (half_edge)
-        {
             fh.flags |= kFlagSplitModes;
-            prediction_ = detail::SplitPrediction::per_split;
-        }
         quant_ = fh.quantization();
-        cell_bits_ = fh.cell_bits;
+        // The records' coding follows from the header, as a reader's does.
+        coding_ = detail::record_coding(detail::stream_info(fh));
         // Snapping moves every vertex by at most half a step per axis, so every
         // surface point by at most this much: the stored bounds include it.
         snap_error_ = quant_.enabled() ? float(0.5 * std::sqrt(3.0) * quant_.step) : 0.0f;
@@ -233,8 +226,7 @@ private:
         for (std::uint32_t v = 0; v < run_.vertices_size(); ++v)
             if (compact[v] != Vertex::invalid_index)
                 to_reader_[v] = reader_id[compact[v]];
-        reader_.reset(decoded.mesh, decoded.grid, quant_, detail::RecordCoding{prediction_, kept_by_equation4_, cell_bits_,
-                                                                                right_wing_by_opposition_});
+        reader_.reset(decoded.mesh, decoded.grid, quant_, coding_);
         block(BlockKind::base, true, std::uint16_t(coarsest), sections, std::uint32_t(decoded.mesh.n_vertices()),
               std::uint32_t(decoded.mesh.n_faces()), exact_state(reader_.mesh(), level_error(coarsest)));
     }
@@ -323,7 +315,7 @@ private:
         // shared meshes). Where cells name vertices (above 32,768) the extra
         // order cost more than it saved: the cylinder +1.8%, the 1M-triangle
         // sphere +2.6%, tile by tile a 100k-triangle sphere +2.2%.
-        so.splits_follow_ring_positions = kept_by_equation4_ && opt_.tile_vertices == 0 && cell_bits_ == 0;
+        so.splits_follow_ring_positions = coding_.kept_by_equation4 && opt_.tile_vertices == 0 && coding_.cell_bits == 0;
         const std::vector<std::uint32_t> tiles = cell_tiles();
         so.tiles = tiles;
         std::vector<detail::ScheduledRecord> order = detail::schedule_span(h_.log, stop, from, run_, so);
@@ -458,10 +450,7 @@ private:
     const Hierarchy& h_;
     const WriteOptions& opt_;
     Quantization quant_;
-    unsigned cell_bits_ = 0; // VertexCells
-    detail::SplitPrediction prediction_ = detail::SplitPrediction::mirror;
-    bool kept_by_equation4_ = false;
-    bool right_wing_by_opposition_ = false;
+    detail::RecordCoding coding_; // from the file header (detail::record_coding)
     float snap_error_ = 0;
     SurfaceMesh run_;                      // builder handles, for scheduling
     std::vector<std::uint32_t> to_reader_; // builder handle -> reader number
