@@ -240,8 +240,9 @@ std::vector<std::string> encode_base(const IndexedMesh& base, const Quantization
                 const std::uint32_t x = id[sm.from_vertex(g).idx], y = id[sm.to_vertex(g).idx];
                 if (front.used(y, x))
                     continue; // the face across is decoded: the reader knows there is no gate
+                // Otherwise it is not: its edge y -> x would be in the front.
                 const Face nf = sm.face(SurfaceMesh::opposite(g));
-                const bool gate = nf.is_valid() && !done[nf.idx];
+                const bool gate = nf.is_valid();
                 gates.put(gate ? 1 : 0, 1);
                 if (!gate)
                     continue;
