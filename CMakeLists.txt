@@ -82,6 +82,7 @@ set_source_files_properties(core/io/tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 add_library(meshres_stream
   stream/container.cpp
+  stream/section_dictionaries.cpp
   stream/replay_mesh.cpp
   stream/records.cpp
   stream/base_codec.cpp
@@ -134,6 +135,9 @@ if(MESHRES_BUILD_TOOLS)
   target_compile_definitions(bench_hierarchy PRIVATE MESHRES_SHARED_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
   add_executable(bench_export tools/bench/bench_export.cpp)
   target_link_libraries(bench_export PRIVATE meshres_core meshres_stream meshres_warnings)
+  # Writes stream/section_dictionaries.inc (run it by hand when a section's coding changes).
+  add_executable(train_dictionaries tools/dictionaries/train_dictionaries.cpp)
+  target_link_libraries(train_dictionaries PRIVATE meshres_core meshres_stream meshres_generators zstd::libzstd_shared meshres_warnings)
   add_executable(stream_anatomy tools/bench/stream_anatomy.cpp)
   target_link_libraries(stream_anatomy PRIVATE meshres_stream meshres_warnings)
   add_executable(bench_edge_queue tools/bench/bench_edge_queue.cpp)
@@ -183,13 +187,14 @@ if(MESHRES_BUILD_TESTS)
     tests/test_hierarchy.cpp
     tests/test_stream.cpp
     tests/test_base_codec.cpp
+    tests/test_section_dictionaries.cpp
     tests/test_records.cpp
     tests/test_replay_mesh.cpp
     tests/test_schedule.cpp
     tests/test_vertex_cells.cpp
     tests/test_export.cpp
   )
-  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest
+  target_link_libraries(meshres_tests PRIVATE meshres_core meshres_stream meshres_generators doctest::doctest zstd::libzstd_shared
                                               nlohmann_json::nlohmann_json meshres_warnings)
   target_compile_definitions(meshres_tests PRIVATE
     MESHRES_SHARED_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"

@@ -6,6 +6,7 @@
 #include "core/error.h"
 
 #include "stream/bits.h"
+#include "stream/section_dictionaries.h"
 #include "stream/vertex_cells.h"
 
 #include <xxhash.h>
@@ -16,6 +17,8 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <span>
+#include <stdexcept>
 
 namespace meshres::stream::detail {
 
@@ -177,32 +180,92 @@ void set_frame_format(ZSTD_CCtx* c, int level)
     ZSTD_CCtx_setParameter(c, ZSTD_c_dictIDFlag, 0);
 }
 
+// The mask after the count byte: bit i of byte i / 8 = section i's frame uses
+// the section's dictionary.
+unsigned mask_bytes(unsigned count)
+{
+    return (count + 7) / 8;
+}
+
+// Each dictionary's decompression tables, built once per process (a DDict is
+// read-only, so threads share them): building one per frame would cost more
+// than the frame's decoding on a small section.
+const ZSTD_DDict* section_ddict(BlockKind kind, unsigned section)
+{
+    struct Tables
+    {
+        ZSTD_DDict* by_section[2][kMaxSections] = {};
+        Tables()
+        {
+            for (const BlockKind k : {BlockKind::base, BlockKind::refinement})
+                for (unsigned i = 0; i < section_count(k); ++i)
+                    if (const auto d = section_dictionary(k, i); !d.empty())
+                        by_section[unsigned(k)][i] = ZSTD_createDDict_byReference(d.data(), d.size());
+        }
+        ~Tables()
+        {
+            for (auto& kind : by_section)
+                for (ZSTD_DDict* d : kind)
+                    ZSTD_freeDDict(d);
+        }
+        Tables(const Tables&) = delete;
+        Tables& operator=(const Tables&) = delete;
+    };
+    static const Tables tables;
+    return tables.by_section[unsigned(kind)][section];
+}
+
 } // namespace
 
-std::string pack_sections(const std::vector<std::string>& sections, int zstd_level, std::uint32_t& raw_total)
+std::string pack_sections(BlockKind kind, const std::vector<std::string>& sections, int zstd_level,
+                          std::uint32_t& raw_total)
 {
     thread_local const std::unique_ptr<ZSTD_CCtx, std::size_t (*)(ZSTD_CCtx*)> ctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
     if (!ctx)
         throw InvalidArgument("zstd: out of memory for a compression context");
-    std::string table, frames;
-    table.push_back(char(sections.size()));
+    const unsigned count = section_count(kind);
+    if (sections.size() != count)
+        throw std::logic_error("pack_sections: wrong section count for the block kind");
+    std::string table, mask(mask_bytes(count), '\0'), frames;
+    table.push_back(char(count));
     std::uint64_t total = 0;
-    for (const std::string& raw : sections)
+    auto compress = [&](const std::string& raw, std::span<const std::uint8_t> dictionary) {
+        ZSTD_CCtx_reset(ctx.get(), ZSTD_reset_session_and_parameters);
+        set_frame_format(ctx.get(), zstd_level);
+        if (!dictionary.empty() && ZSTD_isError(ZSTD_CCtx_loadDictionary_advanced(
+                                       ctx.get(), dictionary.data(), dictionary.size(), ZSTD_dlm_byRef, ZSTD_dct_fullDict)))
+            throw InvalidArgument("zstd: cannot load a section dictionary");
+        std::string packed(ZSTD_compressBound(raw.size()), '\0');
+        const std::size_t n = ZSTD_compress2(ctx.get(), packed.data(), packed.size(), raw.data(), raw.size());
+        if (ZSTD_isError(n))
+            throw InvalidArgument(std::string("zstd: ") + ZSTD_getErrorName(n));
+        packed.resize(n);
+        return packed;
+    };
+    for (unsigned i = 0; i < count; ++i)
     {
+        const std::string& raw = sections[i];
         if (raw.size() > kMaxBlockBytes)
             throw InvalidArgument("stream block larger than the format allows");
         std::string packed;
         if (!raw.empty())
         {
-            ZSTD_CCtx_reset(ctx.get(), ZSTD_reset_session_and_parameters);
-            set_frame_format(ctx.get(), zstd_level);
-            packed.resize(ZSTD_compressBound(raw.size()));
-            const std::size_t n = ZSTD_compress2(ctx.get(), packed.data(), packed.size(), raw.data(), raw.size());
-            if (ZSTD_isError(n))
-                throw InvalidArgument(std::string("zstd: ") + ZSTD_getErrorName(n));
-            packed.resize(n);
-            if (packed.size() >= raw.size())
-                packed = raw; // stored as it is: a stored size equal to the raw size says so
+            packed = compress(raw, {});
+            // With the dictionary only when that is smaller: its tables
+            // help small sections and can cost a large one a few bytes.
+            if (const auto d = section_dictionary(kind, i); !d.empty())
+                if (std::string with = compress(raw, d); with.size() < packed.size())
+                {
+                    packed = std::move(with);
+                    mask[i / 8] = char(mask[i / 8] | (1 << (i % 8)));
+                }
+            // Stored as it is (a stored size equal to the raw size says so)
+            // when zstd does not shrink it, or shrinks it more than a reader accepts.
+            if (packed.size() >= raw.size() || raw.size() > packed.size() * std::size_t(kMaxExpansion))
+            {
+                packed = raw;
+                mask[i / 8] = char(mask[i / 8] & ~(1 << (i % 8)));
+            }
         }
         total += raw.size();
         put_varint(table, packed.size());
@@ -212,15 +275,19 @@ std::string pack_sections(const std::vector<std::string>& sections, int zstd_lev
     if (total > kMaxBlockBytes)
         throw InvalidArgument("stream block larger than the format allows");
     raw_total = std::uint32_t(total);
-    return table + frames;
+    return table.substr(0, 1) + mask + table.substr(1) + frames;
 }
 
-bool read_section_table(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+bool read_section_table(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, BlockKind kind,
                         SectionTable& t, std::string& why)
 {
+    const unsigned count = section_count(kind);
+    const unsigned masks = mask_bytes(count);
     if (size < 1 || p[0] != count || count > kMaxSections)
         return why = "unexpected section count", false;
-    ByteCursor table{p + 1, p + size, true};
+    if (size < 1 + masks)
+        return why = "truncated section table", false;
+    ByteCursor table{p + 1 + masks, p + size, true};
     std::uint64_t stored_total = 0, raw_total = 0;
     t.count = count;
     for (unsigned i = 0; i < count; ++i)
@@ -233,21 +300,29 @@ bool read_section_table(const std::uint8_t* p, std::uint32_t size, std::uint32_t
             return why = "section " + std::to_string(i) + " declares an impossible size", false;
         t.stored[i] = std::uint32_t(stored);
         t.raw[i] = std::uint32_t(raw);
+        t.dictionary[i] = (p[1 + i / 8] >> (i % 8)) & 1;
+        // Only a zstd frame can use a dictionary, and only one the format has.
+        if (t.dictionary[i] && (stored == raw || section_dictionary(kind, i).empty()))
+            return why = "section " + std::to_string(i) + " claims a dictionary it cannot use", false;
         stored_total += stored;
         raw_total += raw;
     }
+    for (unsigned i = count; i < 8 * masks; ++i)
+        if ((p[1 + i / 8] >> (i % 8)) & 1)
+            return why = "the section table's dictionary mask names a section the block does not have", false;
     t.table_bytes = std::uint32_t(table.p - p);
     if (t.table_bytes + stored_total != size || raw_total != declared_raw || raw_total > kMaxBlockBytes)
         return why = "section sizes do not add up to the block's", false;
     return true;
 }
 
-bool unpack_sections(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+bool unpack_sections(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, BlockKind kind,
                      std::vector<std::string>& out, std::string& why)
 {
     SectionTable t;
-    if (!read_section_table(p, size, declared_raw, count, t, why))
+    if (!read_section_table(p, size, declared_raw, kind, t, why))
         return false;
+    const unsigned count = t.count;
     out.resize(count);
     const std::uint8_t* frame = p + t.table_bytes;
     for (unsigned i = 0; i < count; ++i)
@@ -267,7 +342,12 @@ bool unpack_sections(const std::uint8_t* p, std::uint32_t size, std::uint32_t de
             if (!ctx)
                 return why = "out of memory for a zstd context", false;
             ZSTD_DCtx_setParameter(ctx.get(), ZSTD_d_format, ZSTD_f_zstd1_magicless);
-            const std::size_t got = ZSTD_decompressDCtx(ctx.get(), out[i].data(), raw, frame, stored);
+            const ZSTD_DDict* dictionary = t.dictionary[i] ? section_ddict(kind, i) : nullptr;
+            if (t.dictionary[i] && !dictionary)
+                return why = "out of memory for a zstd dictionary", false;
+            const std::size_t got = dictionary
+                                        ? ZSTD_decompress_usingDDict(ctx.get(), out[i].data(), raw, frame, stored, dictionary)
+                                        : ZSTD_decompressDCtx(ctx.get(), out[i].data(), raw, frame, stored);
             if (ZSTD_isError(got) || got != raw)
                 return why = "section " + std::to_string(i) + ": corrupt compressed data", false;
         }

@@ -56,31 +56,43 @@ bool parse_block_header(const std::uint8_t* bytes, BlockHeader& out, std::string
 /// Whether the checksum in `header` covers it and `payload` (stored_size bytes).
 bool block_checksum_ok(const std::uint8_t* header, const std::uint8_t* payload, std::uint32_t stored_size);
 
-/// Compresses each section into its own zstd frame (each has its own
-/// entropy tables, which is what makes the split pay): u8 count, count ×
-/// (varint stored size, varint raw size), then the sections. A frame has no
-/// magic number and no content size; a section that zstd does not shrink is
-/// stored as it is (stored size = raw size); empty sections store nothing.
-/// `raw_total` receives the sum of the raw sizes.
+/// The section count of a block of `kind`.
+inline unsigned section_count(BlockKind kind)
+{
+    return kind == BlockKind::base ? unsigned(kBaseSections) : unsigned(kRefinementSections);
+}
+
+/// Compresses each section of a block of `kind` into its own zstd frame
+/// (each has its own entropy tables, which is what makes the split pay):
+/// u8 count, the dictionary mask, count × (varint stored size, varint raw
+/// size), then the sections. A frame has no magic number and no content
+/// size; it uses the section's dictionary (section_dictionaries.h) when that
+/// makes it smaller; a section that zstd does not shrink is stored as it is
+/// (stored size = raw size); empty sections store nothing. `raw_total`
+/// receives the sum of the raw sizes.
+/// \pre sections.size() == section_count(kind)
 /// \throws InvalidArgument when a section is too large for the format.
-std::string pack_sections(const std::vector<std::string>& sections, int zstd_level, std::uint32_t& raw_total);
+std::string pack_sections(BlockKind kind, const std::vector<std::string>& sections, int zstd_level,
+                          std::uint32_t& raw_total);
 
 /// The section table at the start of a block's payload.
 struct SectionTable
 {
     unsigned count = 0;
-    std::uint32_t table_bytes = 0; ///< count byte and varints
+    std::uint32_t table_bytes = 0; ///< count byte, mask and varints
     std::uint32_t stored[kMaxSections] = {}, raw[kMaxSections] = {};
+    bool dictionary[kMaxSections] = {}; ///< the frame uses the section's dictionary
 };
-/// Reads and checks the table of a payload of `size` bytes whose raw sizes
-/// must add up to `declared_raw`; false with `why` if it is malformed.
-bool read_section_table(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+/// Reads and checks the table of a payload of `size` bytes of a block of
+/// `kind` whose raw sizes must add up to `declared_raw`; false with `why` if
+/// it is malformed.
+bool read_section_table(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, BlockKind kind,
                         SectionTable& table, std::string& why);
 
 /// Inverse of pack_sections into `out` (buffers are reused). Checks the
 /// count, every declared size against the bytes present, kMaxBlockBytes and
 /// kMaxExpansion before allocating, and that each frame fills its section exactly.
-bool unpack_sections(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, unsigned count,
+bool unpack_sections(const std::uint8_t* payload, std::uint32_t size, std::uint32_t declared_raw, BlockKind kind,
                      std::vector<std::string>& out, std::string& why);
 
 } // namespace meshres::stream::detail

@@ -11,7 +11,7 @@ namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
 inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
-inline constexpr std::uint16_t kVersion = 9;
+inline constexpr std::uint16_t kVersion = 10;
 inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
 inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
 /// A reader refuses blocks that claim more than this once decompressed.

@@ -59,7 +59,7 @@ BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t f
 bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const StreamInfo& info,
                        std::vector<std::string>& sections, ReplayMesh& mesh, std::string& why)
 {
-    if (!unpack_sections(payload, b.stored_size, b.raw_size, kBaseSections, sections, why))
+    if (!unpack_sections(payload, b.stored_size, b.raw_size, BlockKind::base, sections, why))
         return false;
     BaseMesh base;
     if (!decode_base(sections, b.items, b.items2, info.quantization, base, why))
@@ -169,7 +169,7 @@ bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
     else
     {
         detail::RecordDecoder dec;
-        if (!detail::unpack_sections(payload, b.stored_size, b.raw_size, kRefinementSections, sections_, why) ||
+        if (!detail::unpack_sections(payload, b.stored_size, b.raw_size, BlockKind::refinement, sections_, why) ||
             !dec.open(sections_, b.items, info_.quantization, detail::record_coding(info_), why))
             return error_ = where + why, false;
         // Each record is checked before it is applied, so a record that does

@@ -136,7 +136,7 @@ bool Replayer::open_block(std::size_t b, std::uint64_t record)
     if (open_ != b)
     {
         open_ = std::size_t(-1);
-        if (!detail::unpack_sections(at + kBlockHeaderSize, h.stored_size, h.raw_size, kRefinementSections, sections_,
+        if (!detail::unpack_sections(at + kBlockHeaderSize, h.stored_size, h.raw_size, BlockKind::refinement, sections_,
                                      why))
             return error_ = where + why, false;
     }

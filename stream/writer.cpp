@@ -198,7 +198,7 @@ private:
         b.kind = kind;
         b.flags = ends_level ? kBlockEndsLevel : 0;
         b.level = level;
-        const std::string payload = detail::pack_sections(sections, opt_.zstd_level, b.raw_size);
+        const std::string payload = detail::pack_sections(b.kind, sections, opt_.zstd_level, b.raw_size);
         b.items = items;
         b.items2 = items2;
         b.vertices = after.vertices;

@@ -132,7 +132,7 @@ BucketMeans position_bucket_means(const std::string& bytes)
         REQUIRE(parse_block_header(p + off, bh, why));
         if (bh.kind == BlockKind::refinement)
         {
-            REQUIRE(unpack_sections(p + off + kBlockHeaderSize, bh.stored_size, bh.raw_size, kRefinementSections, sec,
+            REQUIRE(unpack_sections(p + off + kBlockHeaderSize, bh.stored_size, bh.raw_size, BlockKind::refinement, sec,
                                     why));
             for (const unsigned s : {unsigned(kSecNewPos), unsigned(kSecMovePos)})
                 for (const unsigned char b : sec[s])
@@ -564,15 +564,14 @@ TEST_SUITE("stream")
                 std::string why;
                 REQUIRE(stream::detail::parse_block_header(at, bh, why));
                 std::vector<std::string> sec;
-                const unsigned count = b == 0 ? unsigned(stream::kBaseSections) : unsigned(stream::kRefinementSections);
                 REQUIRE(stream::detail::unpack_sections(at + stream::kBlockHeaderSize, bh.stored_size, bh.raw_size,
-                                                        count, sec, why));
+                                                        bh.kind, sec, why));
                 std::size_t s = rng() % sec.size();
                 while (sec[s].empty())
                     s = (s + 1) % sec.size();
                 const std::size_t bit = rng() % (8 * sec[s].size());
                 sec[s][bit / 8] = char(sec[s][bit / 8] ^ (1 << (bit % 8)));
-                const std::string payload = stream::detail::pack_sections(sec, 3, bh.raw_size);
+                const std::string payload = stream::detail::pack_sections(bh.kind, sec, 3, bh.raw_size);
                 const std::string bad = good.substr(0, offsets[b]) + stream::detail::serialize_block(bh, payload) +
                                         good.substr(offsets[b] + stream::kBlockHeaderSize + bh.stored_size);
                 stream::Decoder d = decode(bad, bad.size());

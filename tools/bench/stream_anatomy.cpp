@@ -78,7 +78,7 @@ int main(int argc, char** argv)
         const std::uint8_t* payload = p + off + kBlockHeaderSize;
         const unsigned count = bh.kind == BlockKind::base ? unsigned(kBaseSections) : unsigned(kRefinementSections);
         SectionTable table;
-        if (!read_section_table(payload, bh.stored_size, bh.raw_size, count, table, why))
+        if (!read_section_table(payload, bh.stored_size, bh.raw_size, bh.kind, table, why))
         {
             std::fprintf(stderr, "%s: block at byte %zu: %s\n", argv[1], off, why.c_str());
             return 1;
@@ -99,7 +99,7 @@ int main(int argc, char** argv)
                 sp.stored[s] += stored[s];
                 sp.raw[s] += raw[s];
             }
-            if (unpack_sections(payload, bh.stored_size, bh.raw_size, count, sec, why))
+            if (unpack_sections(payload, bh.stored_size, bh.raw_size, bh.kind, sec, why))
             {
                 for (unsigned char c : sec[kSecTypes])
                     if ((c & 0x7f) <= 4)

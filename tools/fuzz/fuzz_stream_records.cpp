@@ -92,7 +92,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         b.flags = kBlockEndsLevel;
         b.level = 0;
         b.items = records;
-        const std::string payload = sd::pack_sections(sections, 1, b.raw_size);
+        const std::string payload = sd::pack_sections(meshres::stream::BlockKind::refinement, sections, 1, b.raw_size);
         b.stored_size = std::uint32_t(payload.size());
         sd::FileHeader h = seed.header;
         if (data[0] & 2) // vertex splits with kept-vertex modes
