@@ -187,7 +187,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_hierarchy.cpp
     tests/test_stream.cpp
     tests/test_base_codec.cpp
-    tests/test_section_dictionaries.cpp
+    tests/test_container.cpp
     tests/test_records.cpp
     tests/test_replay_mesh.cpp
     tests/test_schedule.cpp

@@ -38,6 +38,13 @@ T get(const std::uint8_t* p)
     return v;
 }
 
+// The low 32 bits of XXH64 with seed 0: the stream's checksums (4 bytes
+// detect a corrupted header or block as surely as a CRC32 does).
+std::uint32_t checksum32(const void* data, std::size_t size)
+{
+    return std::uint32_t(XXH64(data, size, 0));
+}
+
 } // namespace
 
 Quantization FileHeader::quantization() const
@@ -56,15 +63,16 @@ std::string serialize(const FileHeader& h)
     put(s, h.flags);
     put(s, h.levels);
     put(s, h.blocks);
-    put(s, h.records);
+    if (h.records > 0xffffffffu)
+        throw InvalidArgument("stream: more refinement records than the format holds (2^32 - 1)");
+    put(s, std::uint32_t(h.records));
     for (float v : h.bbox_min)
         put(s, v);
     for (float v : h.bbox_max)
         put(s, v);
     put(s, h.quantization_bits);
     put(s, h.cell_bits);
-    s.append(6, '\0');
-    put(s, std::uint64_t(XXH64(s.data(), s.size(), 0)));
+    put(s, checksum32(s.data(), s.size()));
     return s;
 }
 
@@ -80,20 +88,20 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
                      (version > kVersion ? " is newer than this reader (version " : " is no longer supported (this reader reads version ") +
                      std::to_string(kVersion) + "); rebuild it with meshres build",
                false;
-    if (get<std::uint64_t>(b + 56) != XXH64(b, 56, 0))
+    if (get<std::uint32_t>(b + 46) != checksum32(b, 46))
         return why = "file header checksum mismatch", false;
     h.version = version;
     h.flags = get<std::uint16_t>(b + 6);
     h.levels = get<std::uint32_t>(b + 8);
     h.blocks = get<std::uint32_t>(b + 12);
-    h.records = get<std::uint64_t>(b + 16);
+    h.records = get<std::uint32_t>(b + 16);
     for (int i = 0; i < 3; ++i)
     {
-        h.bbox_min[i] = get<float>(b + 24 + 4 * i);
-        h.bbox_max[i] = get<float>(b + 36 + 4 * i);
+        h.bbox_min[i] = get<float>(b + 20 + 4 * i);
+        h.bbox_max[i] = get<float>(b + 32 + 4 * i);
     }
-    h.quantization_bits = b[48];
-    h.cell_bits = b[49];
+    h.quantization_bits = b[44];
+    h.cell_bits = b[45];
     if ((h.flags & ~(kFlagQuantized | kFlagSplitModes | kFlagKeptByEquation4 | kFlagRightWingOpposite)) != 0 ||
         (h.kept_by_equation4() && !h.quantized()))
         return why = "unsupported stream flags " + std::to_string(h.flags), false;
@@ -113,57 +121,110 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
 
 std::string serialize_block(const BlockHeader& h, const std::string& payload)
 {
+    if ((h.flags & ~kBlockEndsLevel) != 0)
+        throw std::logic_error("serialize_block: unknown block flags");
+    if (h.kind == BlockKind::base && (h.items != h.vertices || h.items2 != h.faces))
+        throw std::logic_error("serialize_block: a base block's counts are the state's after it");
     std::string s;
-    s.append(kBlockMagic, 4);
-    put(s, std::uint8_t(h.kind));
-    put(s, h.flags);
-    put(s, h.level);
-    put(s, std::uint32_t(payload.size()));
-    put(s, h.raw_size);
-    put(s, h.items);
-    put(s, h.items2);
-    put(s, h.vertices);
-    put(s, h.faces);
+    s.push_back(char(kBlockTag | (std::uint8_t(h.kind) << 1) | (h.flags & kBlockEndsLevel)));
+    put_varint(s, std::uint16_t(h.level + 1)); // the input's level (0xffff) as 0: one byte
+    put_varint(s, payload.size());
+    put_varint(s, h.raw_size);
+    if (h.kind == BlockKind::refinement)
+        put_varint(s, h.items);
+    put_varint(s, h.vertices);
+    put_varint(s, h.faces);
     put(s, h.resolution);
     put(s, h.error);
     XXH64_state_t* st = XXH64_createState();
     XXH64_reset(st, 0);
     XXH64_update(st, s.data(), s.size());
     XXH64_update(st, payload.data(), payload.size());
-    put(s, std::uint64_t(XXH64_digest(st)));
+    put(s, std::uint32_t(XXH64_digest(st)));
     XXH64_freeState(st);
     return s + payload;
 }
 
-bool parse_block_header(const std::uint8_t* b, BlockHeader& h, std::string& why)
+HeaderStatus parse_block_header(const std::uint8_t* b, std::size_t available, BlockHeader& h, std::string& why)
 {
-    if (std::memcmp(b, kBlockMagic, 4) != 0)
-        return why = "bad block magic", false;
-    if (b[4] != std::uint8_t(BlockKind::base) && b[4] != std::uint8_t(BlockKind::refinement))
-        return why = "unknown block kind " + std::to_string(int(b[4])), false;
-    h.kind = BlockKind(b[4]);
-    h.flags = b[5];
-    h.level = get<std::uint16_t>(b + 6);
-    h.stored_size = get<std::uint32_t>(b + 8);
-    h.raw_size = get<std::uint32_t>(b + 12);
-    h.items = get<std::uint32_t>(b + 16);
-    h.items2 = get<std::uint32_t>(b + 20);
-    h.vertices = get<std::uint32_t>(b + 24);
-    h.faces = get<std::uint32_t>(b + 28);
-    h.resolution = get<float>(b + 32);
-    h.error = get<float>(b + 36);
-    return true;
+    const std::size_t n = std::min(available, kMaxBlockHeaderSize);
+    // Out of bytes before the header ends: more may come, unless the bytes
+    // already span the longest header.
+    auto short_of_bytes = [&] {
+        if (n < kMaxBlockHeaderSize)
+            return HeaderStatus::incomplete;
+        why = "malformed block header";
+        return HeaderStatus::invalid;
+    };
+    if (n == 0)
+        return short_of_bytes();
+    if ((b[0] & ~0x03) != kBlockTag)
+        return why = "bad block tag", HeaderStatus::invalid;
+    h.kind = BlockKind((b[0] >> 1) & 1);
+    h.flags = b[0] & kBlockEndsLevel;
+    ByteCursor c{b + 1, b + n, true};
+    auto u32 = [&](std::uint32_t& out) {
+        const std::uint64_t v = c.varint();
+        out = std::uint32_t(v);
+        return v <= 0xffffffffu;
+    };
+    std::uint32_t level = 0;
+    bool fits = u32(level) && level <= 0xffff;
+    h.level = std::uint16_t(level - 1);
+    fits = u32(h.stored_size) && fits;
+    fits = u32(h.raw_size) && fits;
+    h.items = h.items2 = 0;
+    if (h.kind == BlockKind::refinement)
+        fits = u32(h.items) && fits;
+    fits = u32(h.vertices) && fits;
+    fits = u32(h.faces) && fits;
+    if (!c.ok)
+        return short_of_bytes();
+    if (!fits)
+        return why = "block header field out of range", HeaderStatus::invalid;
+    if (h.kind == BlockKind::base)
+    {
+        h.items = h.vertices;
+        h.items2 = h.faces;
+    }
+    const std::size_t at = std::size_t(c.p - b);
+    if (n < at + 12)
+        return short_of_bytes();
+    h.resolution = get<float>(b + at);
+    h.error = get<float>(b + at + 4);
+    h.header_size = std::uint32_t(at + 12);
+    return HeaderStatus::ok;
 }
 
-bool block_checksum_ok(const std::uint8_t* header, const std::uint8_t* payload, std::uint32_t stored_size)
+bool block_checksum_ok(const std::uint8_t* block, const BlockHeader& h)
 {
+    const std::size_t fields = h.header_size - 4;
     XXH64_state_t* st = XXH64_createState();
     XXH64_reset(st, 0);
-    XXH64_update(st, header, 40);
-    XXH64_update(st, payload, stored_size);
-    const bool ok = XXH64_digest(st) == get<std::uint64_t>(header + 40);
+    XXH64_update(st, block, fields);
+    XXH64_update(st, block + h.header_size, h.stored_size);
+    const bool ok = std::uint32_t(XXH64_digest(st)) == get<std::uint32_t>(block + fields);
     XXH64_freeState(st);
     return ok;
+}
+
+std::vector<BlockView> block_views(std::string_view bytes)
+{
+    std::vector<BlockView> out;
+    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    std::string why;
+    for (std::size_t off = kFileHeaderSize; off < bytes.size();)
+    {
+        BlockView v;
+        if (parse_block_header(p + off, bytes.size() - off, v.header, why) != HeaderStatus::ok ||
+            bytes.size() - off - v.header.header_size < v.header.stored_size)
+            break;
+        v.at = p + off;
+        v.offset = off;
+        out.push_back(v);
+        off += v.header.header_size + v.header.stored_size;
+    }
+    return out;
 }
 
 namespace {

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace meshres::stream::detail {
@@ -31,7 +32,8 @@ struct FileHeader
     Quantization quantization() const;
 };
 
-/// The 64 header bytes, checksum included.
+/// The kFileHeaderSize header bytes, checksum included.
+/// \throws InvalidArgument when h.records does not fit in 32 bits.
 std::string serialize(const FileHeader& h);
 /// Parses and verifies kFileHeaderSize bytes; false with `why` when they are
 /// not a stream this reader can decode.
@@ -46,15 +48,40 @@ struct BlockHeader
     std::uint32_t items = 0, items2 = 0;
     std::uint32_t vertices = 0, faces = 0;
     float resolution = 0, error = 0;
+    std::uint32_t header_size = 0; ///< set by parse_block_header(): the payload starts there
 };
 
-/// Header bytes (checksum over the header and `payload`) followed by `payload`.
+/// Header bytes (checksum over the header and `payload`) followed by
+/// `payload`. A base block's items and items2 are its vertex and face
+/// counts, which are the state's after it: they are stored once.
 std::string serialize_block(const BlockHeader& h, const std::string& payload);
-/// Parses kBlockHeaderSize bytes without verifying the checksum (the payload
-/// may not have arrived yet); false with `why` on a bad magic or kind.
-bool parse_block_header(const std::uint8_t* bytes, BlockHeader& out, std::string& why);
-/// Whether the checksum in `header` covers it and `payload` (stored_size bytes).
-bool block_checksum_ok(const std::uint8_t* header, const std::uint8_t* payload, std::uint32_t stored_size);
+
+enum class HeaderStatus
+{
+    ok,
+    incomplete, ///< the bytes end inside the header: more may come
+    invalid,    ///< not a block header (`why` says what)
+};
+/// Parses the block header at `bytes`, of which `available` are present
+/// (at most kMaxBlockHeaderSize are read), without verifying the checksum:
+/// the payload may not have arrived yet.
+HeaderStatus parse_block_header(const std::uint8_t* bytes, std::size_t available, BlockHeader& out, std::string& why);
+/// Whether the checksum of the block at `block`, parsed into `h`, covers its
+/// header and its payload (h.stored_size bytes after h.header_size).
+bool block_checksum_ok(const std::uint8_t* block, const BlockHeader& h);
+
+/// A block of a stream in memory.
+struct BlockView
+{
+    BlockHeader header;
+    const std::uint8_t* at = nullptr; ///< its first header byte
+    std::size_t offset = 0;           ///< of `at` in the stream
+    const std::uint8_t* payload() const { return at + header.header_size; }
+};
+/// The blocks of `bytes` (a stream or a prefix), in order, up to the first
+/// that does not parse or is not all there; checksums are not verified. For
+/// tools and tests: readers go through Decoder and Replayer.
+std::vector<BlockView> block_views(std::string_view bytes);
 
 /// The section count of a block of `kind`.
 inline unsigned section_count(BlockKind kind)

@@ -10,10 +10,13 @@
 namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
-inline constexpr char kBlockMagic[4] = {'B', 'L', 'K', '2'};
-inline constexpr std::uint16_t kVersion = 10;
-inline constexpr std::size_t kFileHeaderSize = 64;  ///< 56 bytes of fields + XXH64
-inline constexpr std::size_t kBlockHeaderSize = 48; ///< 40 bytes of fields + XXH64
+inline constexpr std::uint16_t kVersion = 11;
+inline constexpr std::size_t kFileHeaderSize = 50; ///< 46 bytes of fields + a 32-bit checksum
+/// A block header's first byte: this, with bit 1 = the kind, bit 0 = kBlockEndsLevel.
+inline constexpr std::uint8_t kBlockTag = 0xb0;
+/// The longest block header: the tag, six varints of at most 3 or 5 bytes,
+/// two f32 and the checksum (most are 20-30 bytes).
+inline constexpr std::size_t kMaxBlockHeaderSize = 1 + 3 + 5 * 5 + 8 + 4;
 /// A reader refuses blocks that claim more than this once decompressed.
 inline constexpr std::uint32_t kMaxBlockBytes = 256u << 20;
 /// ... or more than this many times their stored size (zstd cannot expand

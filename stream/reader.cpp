@@ -43,7 +43,7 @@ BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t f
 {
     BlockInfo info;
     info.offset = offset;
-    info.size = kBlockHeaderSize + b.stored_size;
+    info.size = b.header_size + b.stored_size;
     info.base = b.kind == BlockKind::base;
     info.ends_level = (b.flags & kBlockEndsLevel) != 0;
     info.level = b.level;
@@ -110,21 +110,22 @@ std::size_t Decoder::feed(const void* data, std::size_t size)
     }
     while (!stopped() && blocks_.size() < info_.blocks)
     {
-        if (buffer_.size() - consumed_ < kBlockHeaderSize)
-            break;
         const std::uint8_t* bh = buffer_.data() + consumed_;
         detail::BlockHeader b;
         std::string why;
-        if (!detail::parse_block_header(bh, b, why))
+        const detail::HeaderStatus status = detail::parse_block_header(bh, buffer_.size() - consumed_, b, why);
+        if (status == detail::HeaderStatus::incomplete)
+            break; // wait for the rest of the header
+        if (status == detail::HeaderStatus::invalid)
         {
             error_ = "block " + std::to_string(blocks_.size()) + ": " + why;
             break;
         }
-        if (buffer_.size() - consumed_ - kBlockHeaderSize < b.stored_size)
+        if (buffer_.size() - consumed_ - b.header_size < b.stored_size)
             break; // wait for the rest of the block
-        if (!decode_block(bh, bh + kBlockHeaderSize))
+        if (!decode_block(bh, b))
             break;
-        consumed_ += kBlockHeaderSize + b.stored_size;
+        consumed_ += b.header_size + b.stored_size;
         ++applied;
         if (blocks_.back().ends_level && blocks_.back().level == stop_level_)
             stopped_ = true;
@@ -149,13 +150,12 @@ void Decoder::finish()
                                  " blocks complete";
 }
 
-bool Decoder::decode_block(const std::uint8_t* bh, const std::uint8_t* payload)
+bool Decoder::decode_block(const std::uint8_t* bh, const detail::BlockHeader& b)
 {
     const std::string where = "block " + std::to_string(blocks_.size()) + ": ";
-    detail::BlockHeader b;
     std::string why;
-    detail::parse_block_header(bh, b, why);
-    if (!detail::block_checksum_ok(bh, payload, b.stored_size))
+    const std::uint8_t* payload = bh + b.header_size;
+    if (!detail::block_checksum_ok(bh, b))
         return error_ = where + "checksum mismatch", false;
     const BlockInfo info = detail::block_info(b, offset_base_ + consumed_, records_applied_);
     if (blocks_.empty() != info.base)

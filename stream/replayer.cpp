@@ -48,22 +48,18 @@ bool Replayer::index(std::string& why)
     {
         const std::string where = "block " + std::to_string(i) + ": ";
         detail::BlockHeader b;
-        if (bytes_.size() - offset < kBlockHeaderSize)
-        {
-            error_ = "truncated: " + std::to_string(i) + " of " + std::to_string(info_.blocks) + " blocks complete";
-            break;
-        }
-        if (!detail::parse_block_header(data + offset, b, why))
+        const detail::HeaderStatus status = detail::parse_block_header(data + offset, bytes_.size() - offset, b, why);
+        if (status == detail::HeaderStatus::invalid)
         {
             error_ = where + why;
             break;
         }
-        if (bytes_.size() - offset - kBlockHeaderSize < b.stored_size)
+        if (status == detail::HeaderStatus::incomplete || bytes_.size() - offset - b.header_size < b.stored_size)
         {
             error_ = "truncated: " + std::to_string(i) + " of " + std::to_string(info_.blocks) + " blocks complete";
             break;
         }
-        if (!detail::block_checksum_ok(data + offset, data + offset + kBlockHeaderSize, b.stored_size))
+        if (!detail::block_checksum_ok(data + offset, b))
         {
             error_ = where + "checksum mismatch";
             break;
@@ -75,7 +71,7 @@ bool Replayer::index(std::string& why)
         }
         blocks_.push_back(detail::block_info(b, offset, records));
         records += blocks_.back().records;
-        offset += kBlockHeaderSize + b.stored_size;
+        offset += b.header_size + b.stored_size;
     }
     if (blocks_.empty())
         return why = error_.empty() ? "no base block" : error_, false;
@@ -104,8 +100,8 @@ void Replayer::reset_to_base()
     const auto* at = reinterpret_cast<const std::uint8_t*>(bytes_.data()) + b0.offset;
     detail::BlockHeader h;
     std::string why;
-    detail::parse_block_header(at, h, why);
-    if (!detail::decode_base_block(h, at + kBlockHeaderSize, info_, sections_, mesh_, why))
+    detail::parse_block_header(at, b0.size, h, why);
+    if (!detail::decode_base_block(h, at + h.header_size, info_, sections_, mesh_, why))
         throw InputError(name_, "block 0: " + why);
     position_ = 0;
     journal_.clear();
@@ -131,12 +127,12 @@ bool Replayer::open_block(std::size_t b, std::uint64_t record)
     const auto* at = reinterpret_cast<const std::uint8_t*>(bytes_.data()) + info.offset;
     detail::BlockHeader h;
     std::string why;
-    detail::parse_block_header(at, h, why);
+    detail::parse_block_header(at, info.size, h, why);
     const std::string where = "block " + std::to_string(b) + ": ";
     if (open_ != b)
     {
         open_ = std::size_t(-1);
-        if (!detail::unpack_sections(at + kBlockHeaderSize, h.stored_size, h.raw_size, BlockKind::refinement, sections_,
+        if (!detail::unpack_sections(at + h.header_size, h.stored_size, h.raw_size, BlockKind::refinement, sections_,
                                      why))
             return error_ = where + why, false;
     }

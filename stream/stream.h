@@ -16,6 +16,10 @@
 
 namespace meshres::stream {
 
+namespace detail {
+struct BlockHeader;
+}
+
 /// How a quantized stream predicts the kept vertex of a vertex split that
 /// undoes an equation-4 collapse (file header flag bit 2). Measured on the
 /// shared meshes at 14 bits (README): `equation4` makes the levels 11-20%
@@ -136,7 +140,7 @@ public:
     bool stopped_inside_block() const { return partial_block_; }
 
 private:
-    bool decode_block(const std::uint8_t* header, const std::uint8_t* payload);
+    bool decode_block(const std::uint8_t* block, const detail::BlockHeader& header);
 
     std::string name_;
     std::uint16_t stop_level_;

@@ -41,6 +41,14 @@ Hierarchy make_hierarchy(const IndexedMesh& m, unsigned levels)
     return build_hierarchy(m, o);
 }
 
+// A forged file header made valid again: its checksum (the low 32 bits of
+// XXH64 of the bytes before it) recomputed.
+void rechecksum_file_header(std::string& s)
+{
+    const std::uint32_t sum = std::uint32_t(XXH64(s.data(), stream::kFileHeaderSize - 4, 0));
+    std::memcpy(s.data() + stream::kFileHeaderSize - 4, &sum, 4);
+}
+
 stream::Decoder decode(const std::string& bytes, std::size_t n, std::uint16_t stop = stream::kInputLevel)
 {
     stream::Decoder d(stop);
@@ -122,18 +130,15 @@ BucketMeans position_bucket_means(const std::string& bytes)
 {
     using namespace stream;
     using namespace stream::detail;
-    const auto* p = reinterpret_cast<const std::uint8_t*>(bytes.data());
     std::uint64_t sum_plane = 0, n_plane = 0, sum_normal = 0, n_normal = 0;
     std::string why;
     std::vector<std::string> sec;
-    for (std::size_t off = kFileHeaderSize; off + kBlockHeaderSize <= bytes.size();)
+    for (const BlockView& b : block_views(bytes))
     {
-        BlockHeader bh;
-        REQUIRE(parse_block_header(p + off, bh, why));
+        const BlockHeader& bh = b.header;
         if (bh.kind == BlockKind::refinement)
         {
-            REQUIRE(unpack_sections(p + off + kBlockHeaderSize, bh.stored_size, bh.raw_size, BlockKind::refinement, sec,
-                                    why));
+            REQUIRE(unpack_sections(b.payload(), bh.stored_size, bh.raw_size, BlockKind::refinement, sec, why));
             for (const unsigned s : {unsigned(kSecNewPos), unsigned(kSecMovePos)})
                 for (const unsigned char b : sec[s])
                 {
@@ -146,7 +151,6 @@ BucketMeans position_bucket_means(const std::string& bytes)
                 ++n_normal;
             }
         }
-        off += kBlockHeaderSize + bh.stored_size;
     }
     BucketMeans m;
     m.positions = n_normal;
@@ -365,7 +369,8 @@ TEST_SUITE("stream")
             {
                 std::string bad = good;
                 const std::size_t bit =
-                    i < 8 * int(stream::kFileHeaderSize + 48) ? std::size_t(i) : rng() % (8 * bad.size());
+                    i < 8 * int(stream::kFileHeaderSize + stream::kMaxBlockHeaderSize) ? std::size_t(i)
+                                                                                        : rng() % (8 * bad.size());
                 bad[bit / 8] = char(bad[bit / 8] ^ (1 << (bit % 8)));
                 stream::Decoder d = decode(bad, bad.size());
                 d.finish();
@@ -391,8 +396,7 @@ TEST_SUITE("stream")
             {
                 std::string other = good;
                 std::memcpy(other.data() + 4, &version, 2);
-                const std::uint64_t sum = XXH64(other.data(), 56, 0);
-                std::memcpy(other.data() + 56, &sum, 8);
+                rechecksum_file_header(other);
                 const std::string e = decode(other, other.size()).error();
                 CHECK(e.find("version " + std::to_string(version)) != std::string::npos);
                 CHECK_THROWS_AS(stream::Replayer{other}, InputError);
@@ -401,9 +405,8 @@ TEST_SUITE("stream")
             for (const std::uint8_t cell_bits : {std::uint8_t(6), std::uint8_t(255), std::uint8_t(bits == 0 ? 1 : 5)})
             {
                 std::string other = good;
-                other[49] = char(cell_bits);
-                const std::uint64_t sum = XXH64(other.data(), 56, 0);
-                std::memcpy(other.data() + 56, &sum, 8);
+                other[45] = char(cell_bits);
+                rechecksum_file_header(other);
                 stream::Decoder d = decode(other, other.size());
                 if (cell_bits > 5 || bits == 0)
                 {
@@ -417,8 +420,7 @@ TEST_SUITE("stream")
             auto toggled = [&](std::uint16_t flag) {
                 std::string other = good;
                 other[6] = char(other[6] ^ flag);
-                const std::uint64_t sum = XXH64(other.data(), 56, 0);
-                std::memcpy(other.data() + 56, &sum, 8);
+                rechecksum_file_header(other);
                 return other;
             };
             // the right-wing flag: records read the other way (an error, or
@@ -446,15 +448,14 @@ TEST_SUITE("stream")
                     CHECK(d.mesh().is_valid());
             }
             // a block claiming a huge uncompressed size, checksum made valid
-            std::string huge = good;
-            const std::uint32_t claim = 0xfffffff0u;
-            std::memcpy(huge.data() + stream::kFileHeaderSize + 12, &claim, 4);
-            std::uint32_t csize;
-            std::memcpy(&csize, huge.data() + stream::kFileHeaderSize + 8, 4);
-            const std::string region =
-                huge.substr(stream::kFileHeaderSize, 40) + huge.substr(stream::kFileHeaderSize + 48, csize);
-            const std::uint64_t bsum = XXH64(region.data(), region.size(), 0);
-            std::memcpy(huge.data() + stream::kFileHeaderSize + 40, &bsum, 8);
+            const stream::detail::BlockView base = stream::detail::block_views(good).front();
+            stream::detail::BlockHeader claim = base.header;
+            claim.raw_size = 0xfffffff0u;
+            const std::string huge =
+                good.substr(0, stream::kFileHeaderSize) +
+                stream::detail::serialize_block(
+                    claim, std::string(reinterpret_cast<const char*>(base.payload()), base.header.stored_size)) +
+                good.substr(stream::kFileHeaderSize + base.header.header_size + base.header.stored_size);
             const stream::Decoder dh = decode(huge, huge.size());
             CHECK(!dh.has_mesh());
             CHECK(!dh.error().empty());
@@ -545,35 +546,25 @@ TEST_SUITE("stream")
             const Hierarchy& h = bits < 0 ? endpoint : plane;
             const std::string good = stream::encode(h, quantized(bits == 13 ? 12 : std::abs(bits), 64, bits == 13 ? 2 : -1));
             // Block offsets.
-            std::vector<std::size_t> offsets;
-            for (std::size_t off = stream::kFileHeaderSize; off < good.size();)
-            {
-                offsets.push_back(off);
-                std::uint32_t stored;
-                std::memcpy(&stored, good.data() + off + 8, 4);
-                off += stream::kBlockHeaderSize + stored;
-            }
+            const std::vector<stream::detail::BlockView> blocks = stream::detail::block_views(good);
             std::mt19937_64 rng(std::uint64_t(5 + bits));
             CHECK(decode(good, good.size()).info().split_modes == (bits < 0));
             int errors = 0;
             for (int i = 0; i < 600; ++i)
             {
-                const std::size_t b = rng() % offsets.size();
-                const auto* at = reinterpret_cast<const std::uint8_t*>(good.data()) + offsets[b];
-                stream::detail::BlockHeader bh;
+                const stream::detail::BlockView& block = blocks[rng() % blocks.size()];
+                stream::detail::BlockHeader bh = block.header;
                 std::string why;
-                REQUIRE(stream::detail::parse_block_header(at, bh, why));
                 std::vector<std::string> sec;
-                REQUIRE(stream::detail::unpack_sections(at + stream::kBlockHeaderSize, bh.stored_size, bh.raw_size,
-                                                        bh.kind, sec, why));
+                REQUIRE(stream::detail::unpack_sections(block.payload(), bh.stored_size, bh.raw_size, bh.kind, sec, why));
                 std::size_t s = rng() % sec.size();
                 while (sec[s].empty())
                     s = (s + 1) % sec.size();
                 const std::size_t bit = rng() % (8 * sec[s].size());
                 sec[s][bit / 8] = char(sec[s][bit / 8] ^ (1 << (bit % 8)));
                 const std::string payload = stream::detail::pack_sections(bh.kind, sec, 3, bh.raw_size);
-                const std::string bad = good.substr(0, offsets[b]) + stream::detail::serialize_block(bh, payload) +
-                                        good.substr(offsets[b] + stream::kBlockHeaderSize + bh.stored_size);
+                const std::string bad = good.substr(0, block.offset) + stream::detail::serialize_block(bh, payload) +
+                                        good.substr(block.offset + block.header.header_size + block.header.stored_size);
                 stream::Decoder d = decode(bad, bad.size());
                 errors += !d.error().empty();
                 if (d.has_mesh())

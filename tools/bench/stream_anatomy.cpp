@@ -68,14 +68,12 @@ int main(int argc, char** argv)
     std::map<int, Span> spans;
     const bool split_modes = (fh.flags & kFlagSplitModes) != 0;
     std::uint64_t finest_vertices = 0, base_bytes[kBaseSections] = {};
-    std::size_t off = kFileHeaderSize;
     std::vector<std::string> sec;
-    while (off + kBlockHeaderSize <= bytes.size())
+    for (const BlockView& block : block_views(bytes))
     {
-        BlockHeader bh;
-        if (!parse_block_header(p + off, bh, why))
-            break;
-        const std::uint8_t* payload = p + off + kBlockHeaderSize;
+        const BlockHeader& bh = block.header;
+        const std::uint8_t* payload = block.payload();
+        const std::size_t off = block.offset;
         const unsigned count = bh.kind == BlockKind::base ? unsigned(kBaseSections) : unsigned(kRefinementSections);
         SectionTable table;
         if (!read_section_table(payload, bh.stored_size, bh.raw_size, bh.kind, table, why))
@@ -92,7 +90,7 @@ int main(int argc, char** argv)
         else
         {
             Span& sp = spans[bh.level == kInputLevel ? -1 : int(bh.level)];
-            sp.headers += kBlockHeaderSize + table.table_bytes;
+            sp.headers += bh.header_size + table.table_bytes;
             sp.records += bh.items;
             for (unsigned s = 0; s < count; ++s)
             {
@@ -116,7 +114,6 @@ int main(int argc, char** argv)
                             sp.low_bits[s] += bucket_raw_bits(c);
             }
         }
-        off += kBlockHeaderSize + bh.stored_size;
     }
     const double v = double(finest_vertices);
     auto b = [&](double x) { return 8.0 * x / v; };

@@ -55,16 +55,12 @@ int main(int argc, char** argv)
                 w.quantize_bits = 14;
                 w.down_to_input = false;
                 const std::string s = encode(build_hierarchy(mesh, o), w);
-                const auto* p = reinterpret_cast<const std::uint8_t*>(s.data());
-                std::size_t off = kFileHeaderSize;
                 std::string why;
                 std::vector<std::string> sec;
-                while (off + kBlockHeaderSize <= s.size())
+                for (const stream::detail::BlockView& b : stream::detail::block_views(s))
                 {
-                    stream::detail::BlockHeader bh;
-                    if (!stream::detail::parse_block_header(p + off, bh, why) ||
-                        !stream::detail::unpack_sections(p + off + kBlockHeaderSize, bh.stored_size, bh.raw_size, bh.kind, sec,
-                                                 why))
+                    const stream::detail::BlockHeader& bh = b.header;
+                    if (!stream::detail::unpack_sections(b.payload(), bh.stored_size, bh.raw_size, bh.kind, sec, why))
                     {
                         std::fprintf(stderr, "train_dictionaries: %s: %s\n", kind.c_str(), why.c_str());
                         return 1;
@@ -72,7 +68,6 @@ int main(int argc, char** argv)
                     for (unsigned i = 0; i < sec.size(); ++i)
                         if (!sec[i].empty())
                             samples[{int(bh.kind), i}].push_back(sec[i]);
-                    off += kBlockHeaderSize + bh.stored_size;
                 }
                 std::fprintf(stderr, "%s %zu (seed %llu): %zu bytes\n", kind.c_str(), triangles,
                              (unsigned long long)seed, s.size());

@@ -53,10 +53,10 @@ Seed make_seed(int quantize_bits)
     std::string why;
     if (!sd::parse_file_header(reinterpret_cast<const std::uint8_t*>(bytes.data()), s.header, why))
         std::abort();
-    sd::BlockHeader b;
-    if (!sd::parse_block_header(reinterpret_cast<const std::uint8_t*>(bytes.data()) + kFileHeaderSize, b, why))
+    const std::vector<sd::BlockView> blocks = sd::block_views(bytes);
+    if (blocks.empty())
         std::abort();
-    s.base_block = bytes.substr(kFileHeaderSize, kBlockHeaderSize + b.stored_size);
+    s.base_block = bytes.substr(kFileHeaderSize, blocks[0].header.header_size + blocks[0].header.stored_size);
     return s;
 }
 

@@ -1,7 +1,9 @@
-// The format's section dictionaries (stream/FORMAT.md, "Section
-// dictionaries"): present and well formed, chosen only where they make a
-// frame smaller, measured smaller on a bundled mesh they were not trained
-// on, and a forged dictionary mask is refused.
+// The container layer (stream/container.h): block headers of varints that
+// round-trip at their extremes and tell a header cut short from one that is
+// not a header; and the format's section dictionaries (stream/FORMAT.md,
+// "Section dictionaries"): present and well formed, chosen only where they
+// make a frame smaller, measured smaller on a bundled mesh they were not
+// trained on, and a forged dictionary mask is refused.
 
 #include "core/hierarchy/hierarchy.h"
 #include "core/io/mesh_io.h"
@@ -45,28 +47,6 @@ std::size_t frame_without_dictionary(const std::string& raw)
     return n;
 }
 
-struct Block
-{
-    BlockHeader header;
-    const std::uint8_t* payload;
-};
-
-std::vector<Block> blocks_of(const std::string& s)
-{
-    std::vector<Block> out;
-    const auto* p = reinterpret_cast<const std::uint8_t*>(s.data());
-    std::string why;
-    for (std::size_t off = kFileHeaderSize; off + kBlockHeaderSize <= s.size();)
-    {
-        Block b;
-        REQUIRE(parse_block_header(p + off, b.header, why));
-        b.payload = p + off + kBlockHeaderSize;
-        out.push_back(b);
-        off += kBlockHeaderSize + b.header.stored_size;
-    }
-    return out;
-}
-
 // The 14-bit levels of the bundled fandisk, as `meshres build --quantize 14
 // --stop-at-level-0` writes them.
 const std::string& fandisk_levels()
@@ -88,6 +68,97 @@ const std::string& fandisk_levels()
 
 TEST_SUITE("stream")
 {
+    TEST_CASE("block headers: extremes round-trip; cut short is incomplete, never invalid; forged fields are refused")
+    {
+        const std::string payload = "payload bytes";
+        std::vector<BlockHeader> cases;
+        for (const std::uint16_t level : {std::uint16_t(0), std::uint16_t(3), std::uint16_t(65534), kInputLevel})
+            for (const std::uint32_t big : {0u, 127u, 128u, 0xffffffffu})
+            {
+                BlockHeader r;
+                r.kind = BlockKind::refinement;
+                r.flags = level % 2 ? kBlockEndsLevel : 0;
+                r.level = level;
+                r.raw_size = big;
+                r.items = big;
+                r.vertices = big / 3;
+                r.faces = big;
+                r.resolution = 0.25f;
+                r.error = 1e-3f;
+                cases.push_back(r);
+                BlockHeader b = r;
+                b.kind = BlockKind::base;
+                b.items = b.vertices;
+                b.items2 = b.faces;
+                cases.push_back(b);
+            }
+        std::size_t longest = 0;
+        for (const BlockHeader& h : cases)
+        {
+            const std::string s = serialize_block(h, payload);
+            const auto* p = reinterpret_cast<const std::uint8_t*>(s.data());
+            BlockHeader got;
+            std::string why;
+            REQUIRE(parse_block_header(p, s.size(), got, why) == HeaderStatus::ok);
+            CHECK(got.header_size + payload.size() == s.size());
+            CHECK(got.header_size <= kMaxBlockHeaderSize);
+            longest = std::max<std::size_t>(longest, got.header_size);
+            CHECK(got.kind == h.kind);
+            CHECK(got.flags == h.flags);
+            CHECK(got.level == h.level);
+            CHECK(got.stored_size == payload.size());
+            CHECK(got.raw_size == h.raw_size);
+            CHECK(got.items == h.items);
+            CHECK(got.items2 == h.items2);
+            CHECK(got.vertices == h.vertices);
+            CHECK(got.faces == h.faces);
+            CHECK(got.resolution == h.resolution);
+            CHECK(got.error == h.error);
+            CHECK(block_checksum_ok(p, got));
+            // Every prefix shorter than the header: wait for more bytes.
+            for (std::size_t n = 0; n < got.header_size; ++n)
+            {
+                BlockHeader part;
+                CHECK(parse_block_header(p, n, part, why) == HeaderStatus::incomplete);
+            }
+            // Any single bit flipped: the checksum no longer agrees, or the
+            // header is not one.
+            for (std::size_t bit = 0; bit < 8 * got.header_size; ++bit)
+            {
+                std::string bad = s;
+                bad[bit / 8] = char(bad[bit / 8] ^ (1 << (bit % 8)));
+                BlockHeader other;
+                const auto* q = reinterpret_cast<const std::uint8_t*>(bad.data());
+                const HeaderStatus st = parse_block_header(q, bad.size(), other, why);
+                CHECK((st != HeaderStatus::ok || std::uint64_t(other.header_size) + other.stored_size > bad.size() ||
+                       !block_checksum_ok(q, other)));
+            }
+        }
+        CHECK(longest == kMaxBlockHeaderSize - 4); // level 65534 and 32-bit counts; the payload size takes 1 byte, not 5
+        // Not a header: a bad tag, or varints past the longest header or above 32 bits.
+        std::string why;
+        BlockHeader h;
+        const std::uint8_t bad_tag[kMaxBlockHeaderSize] = {0x42};
+        CHECK(parse_block_header(bad_tag, sizeof bad_tag, h, why) == HeaderStatus::invalid);
+        CHECK(why.find("tag") != std::string::npos);
+        std::uint8_t endless[kMaxBlockHeaderSize];
+        std::fill(std::begin(endless), std::end(endless), std::uint8_t(0xff));
+        endless[0] = kBlockTag | 2;
+        CHECK(parse_block_header(endless, sizeof endless, h, why) == HeaderStatus::invalid);
+        CHECK(parse_block_header(endless, sizeof endless - 1, h, why) == HeaderStatus::incomplete);
+        const std::uint8_t wide[kMaxBlockHeaderSize] = {kBlockTag | 2, 1, 0x80, 0x80, 0x80, 0x80, 0x10}; // 2^32
+        CHECK(parse_block_header(wide, sizeof wide, h, why) == HeaderStatus::invalid);
+        CHECK(why.find("range") != std::string::npos);
+        const std::uint8_t level_65536[kMaxBlockHeaderSize] = {kBlockTag | 2, 0x80, 0x80, 0x04};
+        CHECK(parse_block_header(level_65536, sizeof level_65536, h, why) == HeaderStatus::invalid);
+        // A base block stores its counts once: they must be the state's after it.
+        BlockHeader base;
+        base.kind = BlockKind::base;
+        base.items = 3;
+        base.vertices = 4;
+        CHECK_THROWS_AS(serialize_block(base, payload), std::logic_error);
+    }
+
     TEST_CASE("section dictionaries: one per section of each block kind, with its fixed ID")
     {
         for (const BlockKind kind : {BlockKind::base, BlockKind::refinement})
@@ -113,11 +184,11 @@ TEST_SUITE("stream")
         std::size_t stored = 0, without = 0, frames = 0, with_dictionary = 0;
         std::string why;
         std::vector<std::string> sec;
-        for (const Block& b : blocks_of(s))
+        for (const BlockView& b : block_views(s))
         {
             SectionTable t;
-            REQUIRE(read_section_table(b.payload, b.header.stored_size, b.header.raw_size, b.header.kind, t, why));
-            REQUIRE(unpack_sections(b.payload, b.header.stored_size, b.header.raw_size, b.header.kind, sec, why));
+            REQUIRE(read_section_table(b.payload(), b.header.stored_size, b.header.raw_size, b.header.kind, t, why));
+            REQUIRE(unpack_sections(b.payload(), b.header.stored_size, b.header.raw_size, b.header.kind, sec, why));
             for (unsigned i = 0; i < t.count; ++i)
             {
                 if (sec[i].empty())
@@ -135,7 +206,7 @@ TEST_SUITE("stream")
             std::uint32_t raw = 0;
             const std::string again = pack_sections(b.header.kind, sec, stream::WriteOptions{}.zstd_level, raw);
             CHECK(raw == b.header.raw_size);
-            CHECK(again == std::string(reinterpret_cast<const char*>(b.payload), b.header.stored_size));
+            CHECK(again == std::string(reinterpret_cast<const char*>(b.payload()), b.header.stored_size));
         }
         MESSAGE("fandisk, 14-bit levels: sections " << stored << " bytes, " << without << " without dictionaries; "
                                                     << with_dictionary << " of " << frames << " frames use one");
@@ -149,11 +220,11 @@ TEST_SUITE("stream")
         // The first refinement block's sections, with the new positions
         // replaced by random bytes (stored as they are) and no left wings.
         std::mt19937 rng(7);
-        const std::vector<Block> blocks = blocks_of(fandisk_levels());
+        const std::vector<BlockView> blocks = block_views(fandisk_levels());
         REQUIRE(blocks.size() > 1);
         std::vector<std::string> sec;
         std::string why;
-        REQUIRE(unpack_sections(blocks[1].payload, blocks[1].header.stored_size, blocks[1].header.raw_size,
+        REQUIRE(unpack_sections(blocks[1].payload(), blocks[1].header.stored_size, blocks[1].header.raw_size,
                                 BlockKind::refinement, sec, why));
         for (char& c : sec[kSecNewPos])
             c = char(rng());
@@ -190,7 +261,7 @@ TEST_SUITE("stream")
         CHECK(refused(forged(kSecTypes)));
         // A base block has 4 sections: its mask is one byte, and bits 4-7 are refused.
         std::vector<std::string> base(kBaseSections);
-        REQUIRE(unpack_sections(blocks[0].payload, blocks[0].header.stored_size, blocks[0].header.raw_size,
+        REQUIRE(unpack_sections(blocks[0].payload(), blocks[0].header.stored_size, blocks[0].header.raw_size,
                                 BlockKind::base, base, why));
         const std::string b = pack_sections(BlockKind::base, base, 19, raw);
         REQUIRE(read_section_table(reinterpret_cast<const std::uint8_t*>(b.data()), std::uint32_t(b.size()), raw,
