@@ -122,6 +122,8 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
                 grid_[i][k] = std::int32_t(grid[i][k]);
     }
     cells_.reset(next_id_, cell_bits, unsigned(std::max(quant_.bits, 0)), grid_);
+    share_ = kShareStart;
+    shared_.pending = false;
 }
 
 void ReplayMesh::reserve(std::size_t splits)
@@ -318,7 +320,11 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     // of it and of the centroid of the new vertex's future ring (moving
     // neighbours, wings, kept).
     const bool mirror = mode == KeptVertex::mirrored;
-    const double factor = mirror ? 0.1875 : 0.25;
+    // The share adapts only where every split's one prediction is the one
+    // coded: without split modes (a writer with them tries several).
+    const bool adapts = mirror && quant_.enabled() && !split_modes();
+    shared_.pending = false;
+    const double factor = adapts ? double(share_) * (1.0 / 1024.0) : mirror ? 0.1875 : 0.25;
     const int future = count + (il >= 0) + (ir >= 0) + 1;
     VertexPos r;
     if (quant_.enabled())
@@ -355,11 +361,14 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
             if (mirror)
             {
                 r.q[k] = c.q[k] + floor_to_int(factor * (m_go - m_stay));
+                shared_.q[k] = r.q[k];
+                shared_.direction[k] = m_go - m_stay;
                 continue;
             }
             const std::int64_t ring_sum = go[k] + c.q[k] + wings[k];
             r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
         }
+        shared_.pending = adapts;
         // Grid only: residuals and decoded positions follow from r.q, so the
         // prediction's float position is never read.
         return r;
@@ -758,7 +767,7 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
     const Halfedge hl = il >= 0 ? ring_[ring_off_ + std::size_t(il)] : Halfedge();
     const Halfedge hr = ir >= 0 ? ring_[ring_off_ + std::size_t(ir)] : Halfedge();
     // kept's position before the split, for undo (only with a journal).
-    UndoEntry e{RecordType::vertex_split, kept.idx, 0, 0, 0, {}};
+    UndoEntry e{RecordType::vertex_split, kept.idx, std::uint32_t(share_), 0, 0, {}};
     if (journal)
         save(e, kept);
     // A vertex number freed by undoing this split is taken again.
@@ -770,6 +779,18 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
     ++next_id_;
     set(nv, new_pos);
     set(kept, kept_pos);
+    if (shared_.pending)
+    {
+        // One step of 1/1024 towards where the new vertex was: the sign of
+        // (new − prediction) · (m_go − m_stay), the same f64 operations in
+        // writer and reader. A sign, not a least-squares fit: measured
+        // (offline) as good, and an outlier moves it by one step only.
+        double along = 0;
+        for (int k = 0; k < 3; ++k)
+            along += double(new_pos.q[k] - shared_.q[k]) * shared_.direction[k];
+        share_ = std::clamp(share_ + (along > 0) - (along < 0), kShareMin, kShareMax);
+        shared_.pending = false;
+    }
     return nv;
 }
 
@@ -828,6 +849,7 @@ void ReplayMesh::undo(const UndoEntry& e)
         --next_id_;
         cells_.remove_last(nv.idx);
         set(kept, saved(e));
+        share_ = std::int32_t(e.b);
         break;
     }
     case RecordType::edge_collapse:

@@ -48,8 +48,9 @@ VertexPos storable_position(const Quantization& q, const Eigen::Vector3f& p);
 struct UndoEntry
 {
     RecordType type;
-    /// split: kept; collapse: removed, into, wing left, wing right (invalid
-    /// index: boundary); flip: the new edge (a, b); move: v
+    /// split: kept, the new-vertex share before it; collapse: removed, into,
+    /// wing left, wing right (invalid index: boundary); flip: the new edge
+    /// (a, b); move: v
     std::uint32_t a, b, c, d;
     /// The position it replaced: grid coordinates, or float bits.
     std::uint32_t pos[3];
@@ -191,12 +192,17 @@ public:
     /// The prediction of a vertex split's new vertex, from the ring indices of
     /// the wings in the ring last computed (the split's kept vertex k), with k
     /// taken to be at `kept_at` (where it is, or its new place when shifted):
-    /// k plus 3/16 of the difference between the mean of the neighbours that
-    /// move to the new vertex and the mean of those that stay when k is
-    /// mirrored; else (the new vertex is a whole edge away) the mean of k plus
-    /// 1/4 of that difference and the centroid of the new vertex's future
-    /// ring. Measured best.
+    /// k plus a share of the difference between the mean of the neighbours
+    /// that move to the new vertex and the mean of those that stay when k is
+    /// mirrored (3/16; in a quantized stream without split modes,
+    /// new_vertex_share(), which the split that follows adapts); else (the new
+    /// vertex is a whole edge away) the mean of k plus 1/4 of that difference
+    /// and the centroid of the new vertex's future ring. Measured best.
     VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
+    /// The share of a mirrored split's new-vertex prediction, in 1/1024
+    /// (FORMAT.md, "New vertex share").
+    std::int32_t new_vertex_share() const { return share_; }
+    static constexpr std::int32_t kShareStart = 192, kShareMin = 128, kShareMax = 256;
     /// The prediction of kept's position after a split: (stays, shifted)
     /// where it is; (mirrored) the mirror image of the new vertex through
     /// kept's current position c. Quantized with coding().kept_by_equation4:
@@ -262,6 +268,16 @@ private:
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
     bool ring_sums_ = false;                   // whether they belong to the last ring
     mutable std::vector<float> placement_scratch_; // predict_kept(): the kept vertex's fan
+    // The adaptive share: predict_new() leaves the prediction and m_go − m_stay
+    // of a mirrored quantized split for split() to adapt the share by.
+    std::int32_t share_ = kShareStart;
+    struct SharedPrediction
+    {
+        bool pending = false;
+        std::int64_t q[3] = {0, 0, 0};
+        double direction[3] = {0, 0, 0};
+    };
+    mutable SharedPrediction shared_;
 };
 
 } // namespace meshres::stream::detail
