@@ -241,6 +241,10 @@ void set_frame_format(ZSTD_CCtx* c, int level)
     ZSTD_CCtx_setParameter(c, ZSTD_c_dictIDFlag, 0);
 }
 
+// Sections this large or larger are compressed without trying their
+// dictionary: measured on the cylinder's 14-bit levels, 0.01% larger.
+constexpr std::size_t kDictionaryBelow = std::size_t(1) << 16;
+
 // The mask after the count byte: bit i of byte i / 8 = section i's frame uses
 // the section's dictionary.
 unsigned mask_bytes(unsigned count)
@@ -313,8 +317,10 @@ std::string pack_sections(BlockKind kind, const std::vector<std::string>& sectio
         {
             packed = compress(raw, {});
             // With the dictionary only when that is smaller: its tables
-            // help small sections and can cost a large one a few bytes.
-            if (const auto d = section_dictionary(kind, i); !d.empty())
+            // help small sections and can cost a large one a few bytes. Past
+            // kDictionaryBelow, where the tables are a small part of a frame,
+            // not tried (compressing twice made a 1M-triangle build 8% slower).
+            if (const auto d = section_dictionary(kind, i); !d.empty() && raw.size() < kDictionaryBelow)
                 if (std::string with = compress(raw, d); with.size() < packed.size())
                 {
                     packed = std::move(with);
