@@ -123,7 +123,7 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
     }
     cells_.reset(next_id_, cell_bits, unsigned(std::max(quant_.bits, 0)), grid_);
     share_ = kShareStart;
-    shared_.pending = false;
+    share_step_.pending = false;
 }
 
 void ReplayMesh::reserve(std::size_t splits)
@@ -323,7 +323,7 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     // The share adapts only where every split's one prediction is the one
     // coded: without split modes (a writer with them tries several).
     const bool adapts = mirror && quant_.enabled() && !split_modes();
-    shared_.pending = false;
+    share_step_.pending = false;
     const double factor = adapts ? double(share_) * (1.0 / 1024.0) : mirror ? 0.1875 : 0.25;
     const int future = count + (il >= 0) + (ir >= 0) + 1;
     VertexPos r;
@@ -361,14 +361,14 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
             if (mirror)
             {
                 r.q[k] = c.q[k] + floor_to_int(factor * (m_go - m_stay));
-                shared_.q[k] = r.q[k];
-                shared_.direction[k] = m_go - m_stay;
+                share_step_.predicted[k] = r.q[k];
+                share_step_.direction[k] = m_go - m_stay;
                 continue;
             }
             const std::int64_t ring_sum = go[k] + c.q[k] + wings[k];
             r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
         }
-        shared_.pending = adapts;
+        share_step_.pending = adapts;
         // Grid only: residuals and decoded positions follow from r.q, so the
         // prediction's float position is never read.
         return r;
@@ -779,7 +779,7 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
     ++next_id_;
     set(nv, new_pos);
     set(kept, kept_pos);
-    if (shared_.pending)
+    if (share_step_.pending)
     {
         // One step of 1/1024 towards where the new vertex was: the sign of
         // (new − prediction) · (m_go − m_stay), the same f64 operations in
@@ -787,9 +787,9 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
         // (offline) as good, and an outlier moves it by one step only.
         double along = 0;
         for (int k = 0; k < 3; ++k)
-            along += double(new_pos.q[k] - shared_.q[k]) * shared_.direction[k];
+            along += double(new_pos.q[k] - share_step_.predicted[k]) * share_step_.direction[k];
         share_ = std::clamp(share_ + (along > 0) - (along < 0), kShareMin, kShareMax);
-        shared_.pending = false;
+        share_step_.pending = false;
     }
     return nv;
 }

@@ -269,15 +269,15 @@ private:
     bool ring_sums_ = false;                   // whether they belong to the last ring
     mutable std::vector<float> placement_scratch_; // predict_kept(): the kept vertex's fan
     // The adaptive share: predict_new() leaves the prediction and m_go − m_stay
-    // of a mirrored quantized split for split() to adapt the share by.
+    // of a mirrored quantized split for split() to step the share by.
     std::int32_t share_ = kShareStart;
-    struct SharedPrediction
+    struct ShareStep
     {
         bool pending = false;
-        std::int64_t q[3] = {0, 0, 0};
+        std::int64_t predicted[3] = {0, 0, 0};
         double direction[3] = {0, 0, 0};
     };
-    mutable SharedPrediction shared_;
+    mutable ShareStep share_step_;
 };
 
 } // namespace meshres::stream::detail
