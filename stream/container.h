@@ -49,6 +49,8 @@ struct BlockHeader
     std::uint32_t vertices = 0, faces = 0;
     float resolution = 0, error = 0;
     std::uint32_t header_size = 0; ///< set by parse_block_header(): the payload starts there
+
+    bool operator==(const BlockHeader&) const = default;
 };
 
 /// Header bytes (checksum over the header and `payload`) followed by

@@ -103,17 +103,10 @@ TEST_SUITE("stream")
             CHECK(got.header_size + payload.size() == s.size());
             CHECK(got.header_size <= kMaxBlockHeaderSize);
             longest = std::max<std::size_t>(longest, got.header_size);
-            CHECK(got.kind == h.kind);
-            CHECK(got.flags == h.flags);
-            CHECK(got.level == h.level);
-            CHECK(got.stored_size == payload.size());
-            CHECK(got.raw_size == h.raw_size);
-            CHECK(got.items == h.items);
-            CHECK(got.items2 == h.items2);
-            CHECK(got.vertices == h.vertices);
-            CHECK(got.faces == h.faces);
-            CHECK(got.resolution == h.resolution);
-            CHECK(got.error == h.error);
+            BlockHeader want = h; // every field back, and where the payload starts
+            want.stored_size = std::uint32_t(payload.size());
+            want.header_size = std::uint32_t(s.size() - payload.size());
+            CHECK(got == want);
             CHECK(block_checksum_ok(p, got));
             // Every prefix shorter than the header: wait for more bytes.
             for (std::size_t n = 0; n < got.header_size; ++n)
