@@ -1,0 +1,106 @@
+// Copyright meshres developers. MIT licence.
+// libFuzzer target: whole stream files, every checksum made valid again.
+// Random bytes only ever reach the checksum test, so before decoding this
+// target writes the current version into the file header and recomputes
+// its checksum and that of every block header it can parse: mutations then
+// reach the varint block headers, the section tables and their dictionary
+// masks, the zstd frames (with and without the format's dictionaries), the
+// base and the records. The Decoder (fed in two pieces, cut where the first
+// byte says) and the Replayer (forwards to the end, back to the base) must
+// end on a valid mesh or report an error; a crash, a sanitizer report,
+// another exception or an invalid mesh is a bug.
+//
+// Seed it with real streams behind one byte, e.g. of generated meshes:
+//   for o in "" "--quantize 14" "--quantize 10 --placement endpoint"; do
+//     meshres sample sphere -n 600 -o s.ply && meshres build s.ply -o s.mrs $o &&
+//     { printf '\x80'; cat s.mrs; } > corpus/$RANDOM; done  # the first byte: where the Decoder cuts
+//   build-fuzz/fuzz_stream_bytes -max_total_time=300 corpus
+
+#include "core/error.h"
+#include "stream/container.h"
+#include "stream/format.h"
+#include "stream/replayer.h"
+#include "stream/stream.h"
+
+#include <xxhash.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace meshres;
+using namespace meshres::stream;
+namespace sd = meshres::stream::detail;
+
+namespace {
+
+void require_valid(const SurfaceMesh& m)
+{
+    std::string why;
+    if (!m.is_valid(&why))
+        std::abort(); // a decoder left an invalid mesh: a bug
+}
+
+// The checksums the format asks for, over the (mutated) bytes.
+void rechecksum(std::string& s)
+{
+    if (s.size() < kFileHeaderSize)
+        return;
+    std::memcpy(s.data() + 4, &kVersion, 2);
+    const std::uint32_t file_sum = std::uint32_t(XXH64(s.data(), kFileHeaderSize - 4, 0));
+    std::memcpy(s.data() + kFileHeaderSize - 4, &file_sum, 4);
+    auto* p = reinterpret_cast<std::uint8_t*>(s.data());
+    std::string why;
+    for (std::size_t off = kFileHeaderSize; off < s.size();)
+    {
+        sd::BlockHeader h;
+        if (sd::parse_block_header(p + off, s.size() - off, h, why) != sd::HeaderStatus::ok ||
+            s.size() - off - h.header_size < h.stored_size)
+            return;
+        XXH64_state_t* st = XXH64_createState();
+        XXH64_reset(st, 0);
+        XXH64_update(st, p + off, h.header_size - 4);
+        XXH64_update(st, p + off + h.header_size, h.stored_size);
+        const std::uint32_t sum = std::uint32_t(XXH64_digest(st));
+        XXH64_freeState(st);
+        std::memcpy(p + off + h.header_size - 4, &sum, 4);
+        off += h.header_size + h.stored_size;
+    }
+}
+
+} // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
+{
+    if (size < 2)
+        return 0;
+    const std::size_t cut = std::size_t(data[0]) * (size - 1) / 255; // where the Decoder's first piece ends
+    std::string s(reinterpret_cast<const char*>(data + 1), size - 1);
+    rechecksum(s);
+    try
+    {
+        Decoder d;
+        d.feed(s.data(), std::min(cut, s.size()));
+        if (cut < s.size())
+            d.feed(s.data() + cut, s.size() - cut);
+        d.finish();
+        if (d.has_mesh())
+            require_valid(d.mesh());
+    }
+    catch (const InputError&)
+    {
+    }
+    try
+    {
+        Replayer r(s, "fuzz");
+        r.step_to(r.records_available());
+        require_valid(r.mesh());
+        r.step_to(0);
+        require_valid(r.mesh());
+    }
+    catch (const InputError&)
+    {
+    }
+    return 0;
+}
