@@ -242,7 +242,9 @@ void set_frame_format(ZSTD_CCtx* c, int level)
 }
 
 // Sections this large or larger are compressed without trying their
-// dictionary: measured on the cylinder's 14-bit levels, 0.01% larger.
+// dictionary (its tables are a small part of such a frame): the 14-bit
+// levels of the cylinder, camel and a 1M-triangle sphere came out byte for
+// byte the same, the sphere's encode 4% faster.
 constexpr std::size_t kDictionaryBelow = std::size_t(1) << 16;
 
 // The mask after the count byte: bit i of byte i / 8 = section i's frame uses
@@ -253,8 +255,7 @@ unsigned mask_bytes(unsigned count)
 }
 
 // Each dictionary's decompression tables, built once per process (a DDict is
-// read-only, so threads share them): building one per frame would cost more
-// than the frame's decoding on a small section.
+// read-only, so threads share them) rather than parsed again for every frame.
 const ZSTD_DDict* section_ddict(BlockKind kind, unsigned section)
 {
     struct Tables
