@@ -21,6 +21,7 @@
 #include "stream/format.h"
 #include "stream/replayer.h"
 #include "stream/stream.h"
+#include "tools/fuzz/stream_checks.h"
 
 #include <xxhash.h>
 
@@ -34,13 +35,6 @@ using namespace meshres::stream;
 namespace sd = meshres::stream::detail;
 
 namespace {
-
-void require_valid(const SurfaceMesh& m)
-{
-    std::string why;
-    if (!m.is_valid(&why))
-        std::abort(); // a decoder left an invalid mesh: a bug
-}
 
 // The checksums the format asks for, over the (mutated) bytes.
 void rechecksum(std::string& s)
@@ -84,20 +78,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         d.feed(s.data(), std::min(cut, s.size()));
         if (cut < s.size())
             d.feed(s.data() + cut, s.size() - cut);
-        d.finish();
-        if (d.has_mesh())
-            require_valid(d.mesh());
+        fuzz::require_valid(d);
     }
     catch (const InputError&)
     {
     }
     try
     {
-        Replayer r(s, "fuzz");
-        r.step_to(r.records_available());
-        require_valid(r.mesh());
-        r.step_to(0);
-        require_valid(r.mesh());
+        fuzz::replay_there_and_back(s);
     }
     catch (const InputError&)
     {

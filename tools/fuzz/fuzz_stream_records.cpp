@@ -19,6 +19,7 @@
 #include "stream/container.h"
 #include "stream/replayer.h"
 #include "stream/stream.h"
+#include "tools/fuzz/stream_checks.h"
 #include "tools/generators/generators.h"
 
 #include <cstdint>
@@ -58,13 +59,6 @@ Seed make_seed(int quantize_bits)
         std::abort();
     s.base_block = bytes.substr(kFileHeaderSize, blocks[0].header.header_size + blocks[0].header.stored_size);
     return s;
-}
-
-void require_valid(const SurfaceMesh& m)
-{
-    std::string why;
-    if (!m.is_valid(&why))
-        std::abort(); // a decoder left an invalid mesh: a bug
 }
 
 } // namespace
@@ -109,15 +103,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
         Decoder d;
         d.feed(bytes.data(), bytes.size());
-        d.finish();
-        if (d.has_mesh())
-            require_valid(d.mesh());
-
-        Replayer r(bytes, "fuzz");
-        r.step_to(r.records_available());
-        require_valid(r.mesh());
-        r.step_to(0);
-        require_valid(r.mesh());
+        fuzz::require_valid(d);
+        fuzz::replay_there_and_back(bytes);
     }
     catch (const InputError&)
     {
