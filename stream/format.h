@@ -10,7 +10,7 @@
 namespace meshres::stream {
 
 inline constexpr char kFileMagic[4] = {'M', 'R', 'E', 'S'};
-inline constexpr std::uint16_t kVersion = 12;
+inline constexpr std::uint16_t kVersion = 13;
 inline constexpr std::size_t kFileHeaderSize = 50; ///< 46 bytes of fields + a 32-bit checksum
 /// A block header's first byte: this, with bit 1 = the kind, bit 0 = kBlockEndsLevel.
 inline constexpr std::uint8_t kBlockTag = 0xb0;

@@ -378,6 +378,8 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     put_residuals(kSecNewPos, m, r.new_vertex);
     if (!kept_first && mode != KeptVertex::stays)
         put_residuals(kSecKeptPos, m, r.kept);
+    if (m.split_modes()) // the reader's one prediction, for the share to adapt by
+        (void)m.predict_new(il, ir, mode, mode == KeptVertex::shifted ? pk : now);
     m.split(kept, il, ir, pn, pk, nullptr);
     return swapped;
 }

@@ -123,6 +123,7 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
     }
     cells_.reset(next_id_, cell_bits, unsigned(std::max(quant_.bits, 0)), grid_);
     share_ = kShareStart;
+    edge_share_ = kEdgeShareStart;
     share_step_.pending = false;
 }
 
@@ -314,17 +315,16 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     }
     const int stay = n - count - (il >= 0) - (ir >= 0);
     const VertexPos& c = kept_at;
-    // Measured best (bits per split, stream_anatomy): 3/16 of the difference
-    // when the kept vertex moved to near the edge midpoint; with half-edge
-    // collapses, where the new vertex is a whole edge away, the mean of 1/4
-    // of it and of the centroid of the new vertex's future ring (moving
-    // neighbours, wings, kept).
+    // A share of the difference when the kept vertex moved to near the edge
+    // midpoint (3/16 measured best as a constant); with half-edge collapses,
+    // where the new vertex is a whole edge away, the mean of k plus a share
+    // of it (1/4) and of the centroid of the new vertex's future ring (moving
+    // neighbours, wings, kept). Quantized, both shares adapt (split()).
     const bool mirror = mode == KeptVertex::mirrored;
-    // The share adapts only where every split's one prediction is the one
-    // coded: without split modes (a writer with them tries several).
-    const bool adapts = mirror && quant_.enabled() && !split_modes();
     share_step_.pending = false;
-    const double factor = adapts ? double(share_) * (1.0 / 1024.0) : mirror ? 0.1875 : 0.25;
+    share_step_.edge = !mirror;
+    const double factor =
+        quant_.enabled() ? double(mirror ? share_ : edge_share_) * (1.0 / 1024.0) : mirror ? 0.1875 : 0.25;
     const int future = count + (il >= 0) + (ir >= 0) + 1;
     VertexPos r;
     if (quant_.enabled())
@@ -367,8 +367,10 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
             }
             const std::int64_t ring_sum = go[k] + c.q[k] + wings[k];
             r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
+            share_step_.predicted[k] = r.q[k];
+            share_step_.direction[k] = m_go - m_stay;
         }
-        share_step_.pending = adapts;
+        share_step_.pending = true;
         // Grid only: residuals and decoded positions follow from r.q, so the
         // prediction's float position is never read.
         return r;
@@ -767,7 +769,7 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
     const Halfedge hl = il >= 0 ? ring_[ring_off_ + std::size_t(il)] : Halfedge();
     const Halfedge hr = ir >= 0 ? ring_[ring_off_ + std::size_t(ir)] : Halfedge();
     // kept's position before the split, for undo (only with a journal).
-    UndoEntry e{RecordType::vertex_split, kept.idx, std::uint32_t(share_), 0, 0, {}};
+    UndoEntry e{RecordType::vertex_split, kept.idx, std::uint32_t(share_), std::uint32_t(edge_share_), 0, {}};
     if (journal)
         save(e, kept);
     // A vertex number freed by undoing this split is taken again.
@@ -788,7 +790,10 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
         double along = 0;
         for (int k = 0; k < 3; ++k)
             along += double(new_pos.q[k] - share_step_.predicted[k]) * share_step_.direction[k];
-        share_ = std::clamp(share_ + (along > 0) - (along < 0), kShareMin, kShareMax);
+        if (share_step_.edge)
+            edge_share_ = std::clamp(edge_share_ + (along > 0) - (along < 0), kEdgeShareMin, kEdgeShareMax);
+        else
+            share_ = std::clamp(share_ + (along > 0) - (along < 0), kShareMin, kShareMax);
         share_step_.pending = false;
     }
     return nv;
@@ -850,6 +855,7 @@ void ReplayMesh::undo(const UndoEntry& e)
         cells_.remove_last(nv.idx);
         set(kept, saved(e));
         share_ = std::int32_t(e.b);
+        edge_share_ = std::int32_t(e.c);
         break;
     }
     case RecordType::edge_collapse:

@@ -48,7 +48,7 @@ VertexPos storable_position(const Quantization& q, const Eigen::Vector3f& p);
 struct UndoEntry
 {
     RecordType type;
-    /// split: kept, the new-vertex share before it; collapse: removed, into,
+    /// split: kept, the two new-vertex shares before it; collapse: removed, into,
     /// wing left, wing right (invalid index: boundary); flip: the new edge
     /// (a, b); move: v
     std::uint32_t a, b, c, d;
@@ -194,15 +194,19 @@ public:
     /// taken to be at `kept_at` (where it is, or its new place when shifted):
     /// k plus a share of the difference between the mean of the neighbours
     /// that move to the new vertex and the mean of those that stay when k is
-    /// mirrored (3/16; in a quantized stream without split modes,
-    /// new_vertex_share(), which the split that follows adapts); else (the new
-    /// vertex is a whole edge away) the mean of k plus 1/4 of that difference
-    /// and the centroid of the new vertex's future ring. Measured best.
+    /// mirrored; else (the new vertex is a whole edge away) the mean of k plus
+    /// a share of that difference and the centroid of the new vertex's future
+    /// ring. The shares are 3/16 and 1/4 in a lossless stream; quantized,
+    /// new_vertex_share(mirrored or not), which the split() that follows
+    /// adapts. A writer that tries several predictions for a split calls this
+    /// last for the one it codes.
     VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
-    /// The share of a mirrored split's new-vertex prediction, in 1/1024
-    /// (FORMAT.md, "New vertex share").
-    std::int32_t new_vertex_share() const { return share_; }
+    /// The share of a quantized split's new-vertex prediction, in 1/1024
+    /// (FORMAT.md, "New vertex share"): of a mirrored split, or of a split
+    /// whose new vertex is a whole edge away.
+    std::int32_t new_vertex_share(bool mirrored = true) const { return mirrored ? share_ : edge_share_; }
     static constexpr std::int32_t kShareStart = 192, kShareMin = 128, kShareMax = 256;
+    static constexpr std::int32_t kEdgeShareStart = 256, kEdgeShareMin = 128, kEdgeShareMax = 512;
     /// The prediction of kept's position after a split: (stays, shifted)
     /// where it is; (mirrored) the mirror image of the new vertex through
     /// kept's current position c. Quantized with coding().kept_by_equation4:
@@ -268,12 +272,12 @@ private:
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
     bool ring_sums_ = false;                   // whether they belong to the last ring
     mutable std::vector<float> placement_scratch_; // predict_kept(): the kept vertex's fan
-    // The adaptive share: predict_new() leaves the prediction and m_go − m_stay
-    // of a mirrored quantized split for split() to step the share by.
-    std::int32_t share_ = kShareStart;
+    // The adaptive shares: predict_new() leaves the prediction and m_go −
+    // m_stay of a quantized split for split() to step its share by.
+    std::int32_t share_ = kShareStart, edge_share_ = kEdgeShareStart;
     struct ShareStep
     {
-        bool pending = false;
+        bool pending = false, edge = false;
         std::int64_t predicted[3] = {0, 0, 0};
         double direction[3] = {0, 0, 0};
     };

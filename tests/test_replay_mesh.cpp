@@ -293,53 +293,58 @@ TEST_SUITE("replay mesh")
         CHECK(interior > 0);
     }
 
-    TEST_CASE("the new-vertex share steps by 1/1024 towards each mirrored split's new vertex, within [1/8, 1/4]")
+    TEST_CASE("the new-vertex shares step by 1/1024 towards each split's new vertex, within their bounds")
     {
         gen::SphereOptions sphere;
         sphere.frequency = 12;
+        // Mirrored splits step one share, splits whose new vertex is an edge
+        // away (here: kept stays) the other, with and without split modes.
         for (const SplitPrediction prediction : {SplitPrediction::mirror, SplitPrediction::per_split})
-        {
-            CAPTURE(int(prediction));
-            ReplayMesh m = quantized_replay_mesh(gen::make_sphere(sphere), 14, prediction);
-            const bool adapts = prediction == SplitPrediction::mirror; // no split modes
-            std::vector<UndoEntry> journal;
-            // Split vertex v with its new vertex at `ahead` times the way from
-            // v to the prediction (the prediction is v + share × (m_go − m_stay)).
-            auto split = [&](std::uint32_t v, double ahead) {
-                const Vertex kept(v);
-                const std::size_t n = m.ring(kept).size();
-                REQUIRE(n >= 4);
-                const int il = 0, ir = int(n / 2);
-                const VertexPos c = m.position(kept);
-                const VertexPos p = m.predict_new(il, ir, KeptVertex::mirrored, c);
-                REQUIRE(p.q != c.q);
-                VertexPos a;
-                for (int k = 0; k < 3; ++k)
-                    a.q[k] = c.q[k] + std::int64_t(std::llround(ahead * double(p.q[k] - c.q[k])));
-                m.split(kept, il, ir, a, c, &journal);
-            };
-            const std::int32_t s0 = m.new_vertex_share();
-            CHECK(s0 == ReplayMesh::kShareStart);
-            split(0, 3.0); // beyond the prediction: the share grows
-            CHECK(m.new_vertex_share() == (adapts ? s0 + 1 : s0));
-            split(1, 0.0); // at the kept vertex: it shrinks
-            CHECK(m.new_vertex_share() == s0);
-            split(2, 1.0); // on the prediction: it stays
-            CHECK(m.new_vertex_share() == s0);
-            // Down to the floor, and no further.
-            for (std::uint32_t v = 3; v < 3 + 80; ++v)
-                split(v, 0.0);
-            CHECK(m.new_vertex_share() == (adapts ? ReplayMesh::kShareMin : s0));
-            // Undoing restores each share in turn, back to the start.
-            std::int32_t back_to = m.new_vertex_share();
-            for (std::size_t i = journal.size(); i-- > 0;)
+            for (const KeptVertex mode : {KeptVertex::mirrored, KeptVertex::stays})
             {
-                m.undo(journal[i]);
-                CHECK(m.new_vertex_share() >= back_to - 1); // never more than a step per split
-                back_to = m.new_vertex_share();
+                CAPTURE(int(prediction));
+                CAPTURE(int(mode));
+                ReplayMesh m = quantized_replay_mesh(gen::make_sphere(sphere), 14, prediction);
+                const bool mirrored = mode == KeptVertex::mirrored;
+                std::vector<UndoEntry> journal;
+                // Split vertex v with its new vertex at `ahead` times the way
+                // from v to the prediction.
+                auto split = [&](std::uint32_t v, double ahead) {
+                    const Vertex kept(v);
+                    const std::size_t n = m.ring(kept).size();
+                    REQUIRE(n >= 4);
+                    const int il = 0, ir = int(n / 2);
+                    const VertexPos c = m.position(kept);
+                    const VertexPos p = m.predict_new(il, ir, mode, c);
+                    REQUIRE(p.q != c.q);
+                    VertexPos a;
+                    for (int k = 0; k < 3; ++k)
+                        a.q[k] = c.q[k] + std::int64_t(std::llround(ahead * double(p.q[k] - c.q[k])));
+                    m.split(kept, il, ir, a, c, &journal);
+                };
+                const std::int32_t s0 = m.new_vertex_share(mirrored), other = m.new_vertex_share(!mirrored);
+                CHECK(s0 == (mirrored ? ReplayMesh::kShareStart : ReplayMesh::kEdgeShareStart));
+                split(0, 3.0); // beyond the prediction: the share grows
+                CHECK(m.new_vertex_share(mirrored) == s0 + 1);
+                split(1, 0.0); // at the kept vertex: it shrinks
+                CHECK(m.new_vertex_share(mirrored) == s0);
+                split(2, 1.0); // on the prediction: it stays
+                CHECK(m.new_vertex_share(mirrored) == s0);
+                // Down to the floor, and no further.
+                for (std::uint32_t v = 3; v < 3 + 160; ++v)
+                    split(v, 0.0);
+                CHECK(m.new_vertex_share(mirrored) == (mirrored ? ReplayMesh::kShareMin : ReplayMesh::kEdgeShareMin));
+                CHECK(m.new_vertex_share(!mirrored) == other); // the other share never moved
+                // Undoing restores each share in turn, back to the start.
+                std::int32_t back_to = m.new_vertex_share(mirrored);
+                for (std::size_t i = journal.size(); i-- > 0;)
+                {
+                    m.undo(journal[i]);
+                    CHECK(m.new_vertex_share(mirrored) >= back_to - 1); // never more than a step per split
+                    back_to = m.new_vertex_share(mirrored);
+                }
+                CHECK(m.new_vertex_share(mirrored) == s0);
             }
-            CHECK(m.new_vertex_share() == s0);
-        }
     }
 
     TEST_CASE("a ring walked for connectivity only cannot feed the fan plane or a prediction")
