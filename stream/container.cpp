@@ -38,14 +38,19 @@ T get(const std::uint8_t* p)
     return v;
 }
 
-// The low 32 bits of XXH64 with seed 0: the stream's checksums (4 bytes
-// detect a corrupted header or block as surely as a CRC32 does).
-std::uint32_t checksum32(const void* data, std::size_t size)
-{
-    return std::uint32_t(XXH64(data, size, 0));
-}
-
 } // namespace
+
+std::uint32_t checksum32(const void* a, std::size_t a_size, const void* b, std::size_t b_size)
+{
+    XXH64_state_t* st = XXH64_createState();
+    XXH64_reset(st, 0);
+    XXH64_update(st, a, a_size);
+    if (b_size)
+        XXH64_update(st, b, b_size);
+    const std::uint32_t sum = std::uint32_t(XXH64_digest(st));
+    XXH64_freeState(st);
+    return sum;
+}
 
 Quantization FileHeader::quantization() const
 {
@@ -136,12 +141,7 @@ std::string serialize_block(const BlockHeader& h, const std::string& payload)
     put_varint(s, h.faces);
     put(s, h.resolution);
     put(s, h.error);
-    XXH64_state_t* st = XXH64_createState();
-    XXH64_reset(st, 0);
-    XXH64_update(st, s.data(), s.size());
-    XXH64_update(st, payload.data(), payload.size());
-    put(s, std::uint32_t(XXH64_digest(st)));
-    XXH64_freeState(st);
+    put(s, checksum32(s.data(), s.size(), payload.data(), payload.size()));
     return s + payload;
 }
 
@@ -199,13 +199,7 @@ HeaderStatus parse_block_header(const std::uint8_t* b, std::size_t available, Bl
 bool block_checksum_ok(const std::uint8_t* block, const BlockHeader& h)
 {
     const std::size_t fields = h.header_size - 4;
-    XXH64_state_t* st = XXH64_createState();
-    XXH64_reset(st, 0);
-    XXH64_update(st, block, fields);
-    XXH64_update(st, block + h.header_size, h.stored_size);
-    const bool ok = std::uint32_t(XXH64_digest(st)) == get<std::uint32_t>(block + fields);
-    XXH64_freeState(st);
-    return ok;
+    return checksum32(block, fields, block + h.header_size, h.stored_size) == get<std::uint32_t>(block + fields);
 }
 
 std::vector<BlockView> block_views(std::string_view bytes)
@@ -242,9 +236,10 @@ void set_frame_format(ZSTD_CCtx* c, int level)
 }
 
 // Sections this large or larger are compressed without trying their
-// dictionary (its tables are a small part of such a frame): the 14-bit
-// levels of the cylinder, camel and a 1M-triangle sphere came out byte for
-// byte the same, the sphere's encode 4% faster.
+// dictionary (its tables are a small part of such a frame; compressing every
+// section twice made a 1M-triangle sphere's encode 8.74 -> 10.44 s): the
+// 14-bit levels of the cylinder, camel and that sphere came out byte for
+// byte the same.
 constexpr std::size_t kDictionaryBelow = std::size_t(1) << 16;
 
 // The mask after the count byte: bit i of byte i / 8 = section i's frame uses
@@ -292,8 +287,7 @@ std::string pack_sections(BlockKind kind, const std::vector<std::string>& sectio
     const unsigned count = section_count(kind);
     if (sections.size() != count)
         throw std::logic_error("pack_sections: wrong section count for the block kind");
-    std::string table, mask(mask_bytes(count), '\0'), frames;
-    table.push_back(char(count));
+    std::string mask(mask_bytes(count), '\0'), sizes, frames;
     std::uint64_t total = 0;
     auto compress = [&](const std::string& raw, std::span<const std::uint8_t> dictionary) {
         ZSTD_CCtx_reset(ctx.get(), ZSTD_reset_session_and_parameters);
@@ -318,9 +312,7 @@ std::string pack_sections(BlockKind kind, const std::vector<std::string>& sectio
         {
             packed = compress(raw, {});
             // With the dictionary only when that is smaller: its tables
-            // help small sections and can cost a large one a few bytes. Past
-            // kDictionaryBelow, where the tables are a small part of a frame,
-            // not tried (compressing twice made a 1M-triangle build 8% slower).
+            // help small sections and can cost a large one a few bytes.
             if (const auto d = section_dictionary(kind, i); !d.empty() && raw.size() < kDictionaryBelow)
                 if (std::string with = compress(raw, d); with.size() < packed.size())
                 {
@@ -336,14 +328,14 @@ std::string pack_sections(BlockKind kind, const std::vector<std::string>& sectio
             }
         }
         total += raw.size();
-        put_varint(table, packed.size());
-        put_varint(table, raw.size());
+        put_varint(sizes, packed.size());
+        put_varint(sizes, raw.size());
         frames += packed;
     }
     if (total > kMaxBlockBytes)
         throw InvalidArgument("stream block larger than the format allows");
     raw_total = std::uint32_t(total);
-    return table.substr(0, 1) + mask + table.substr(1) + frames;
+    return char(count) + mask + sizes + frames;
 }
 
 bool read_section_table(const std::uint8_t* p, std::uint32_t size, std::uint32_t declared_raw, BlockKind kind,

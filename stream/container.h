@@ -32,6 +32,10 @@ struct FileHeader
     Quantization quantization() const;
 };
 
+/// The stream's checksum (FORMAT.md): the low 32 bits of XXH64, seed 0, of
+/// the `a_size` bytes at `a` followed by the `b_size` bytes at `b`.
+std::uint32_t checksum32(const void* a, std::size_t a_size, const void* b = nullptr, std::size_t b_size = 0);
+
 /// The kFileHeaderSize header bytes, checksum included.
 /// \throws InvalidArgument when h.records does not fit in 32 bits.
 std::string serialize(const FileHeader& h);

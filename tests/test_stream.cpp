@@ -17,7 +17,6 @@
 #include "tools/generators/generators.h"
 
 #include <nlohmann/json.hpp>
-#include <xxhash.h>
 
 #include <doctest/doctest.h>
 
@@ -45,7 +44,7 @@ Hierarchy make_hierarchy(const IndexedMesh& m, unsigned levels)
 // XXH64 of the bytes before it) recomputed.
 void rechecksum_file_header(std::string& s)
 {
-    const std::uint32_t sum = std::uint32_t(XXH64(s.data(), stream::kFileHeaderSize - 4, 0));
+    const std::uint32_t sum = stream::detail::checksum32(s.data(), stream::kFileHeaderSize - 4);
     std::memcpy(s.data() + stream::kFileHeaderSize - 4, &sum, 4);
 }
 

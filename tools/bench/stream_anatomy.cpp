@@ -74,7 +74,7 @@ int main(int argc, char** argv)
         const BlockHeader& bh = block.header;
         const std::uint8_t* payload = block.payload();
         const std::size_t off = block.offset;
-        const unsigned count = bh.kind == BlockKind::base ? unsigned(kBaseSections) : unsigned(kRefinementSections);
+        const unsigned count = section_count(bh.kind);
         SectionTable table;
         if (!read_section_table(payload, bh.stored_size, bh.raw_size, bh.kind, table, why))
         {

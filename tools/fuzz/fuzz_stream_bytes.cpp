@@ -23,8 +23,6 @@
 #include "stream/stream.h"
 #include "tools/fuzz/stream_checks.h"
 
-#include <xxhash.h>
-
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -42,7 +40,7 @@ void rechecksum(std::string& s)
     if (s.size() < kFileHeaderSize)
         return;
     std::memcpy(s.data() + 4, &kVersion, 2);
-    const std::uint32_t file_sum = std::uint32_t(XXH64(s.data(), kFileHeaderSize - 4, 0));
+    const std::uint32_t file_sum = sd::checksum32(s.data(), kFileHeaderSize - 4);
     std::memcpy(s.data() + kFileHeaderSize - 4, &file_sum, 4);
     auto* p = reinterpret_cast<std::uint8_t*>(s.data());
     std::string why;
@@ -52,12 +50,7 @@ void rechecksum(std::string& s)
         if (sd::parse_block_header(p + off, s.size() - off, h, why) != sd::HeaderStatus::ok ||
             s.size() - off - h.header_size < h.stored_size)
             return;
-        XXH64_state_t* st = XXH64_createState();
-        XXH64_reset(st, 0);
-        XXH64_update(st, p + off, h.header_size - 4);
-        XXH64_update(st, p + off + h.header_size, h.stored_size);
-        const std::uint32_t sum = std::uint32_t(XXH64_digest(st));
-        XXH64_freeState(st);
+        const std::uint32_t sum = sd::checksum32(p + off, h.header_size - 4, p + off + h.header_size, h.stored_size);
         std::memcpy(p + off + h.header_size - 4, &sum, 4);
         off += h.header_size + h.stored_size;
     }
