@@ -83,4 +83,53 @@ TEST_SUITE("hierarchy")
             CHECK_THROWS(extract_level(h, 9));
         }
     }
+
+    TEST_CASE("coarse levels take their own rounds; level 0 does not depend on them")
+    {
+        gen::SphereOptions so;
+        so.frequency = 40; // 32k triangles
+        so.unevenness = 2.0f;
+        so.bump_amplitude = 0.05f;
+        const IndexedMesh sphere = gen::make_sphere(so);
+        HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 3);
+        o.measure_hausdorff = false;
+        o.coarse_rounds = 5;
+        const Hierarchy five = build_hierarchy(sphere, o);
+        o.coarse_rounds = 1;
+        const Hierarchy one = build_hierarchy(sphere, o);
+        REQUIRE(five.levels.size() == 3);
+        REQUIRE(one.levels.size() == 3);
+        // Flips and relaxation moves after level 0, by setting.
+        auto between_rounds = [](const Hierarchy& h) {
+            std::size_t n = 0;
+            for (std::size_t i = h.levels[0].op_end; i < h.log.size(); ++i)
+                n += h.log.records()[i].kind == OpKind::flip || h.log.records()[i].kind == OpKind::move;
+            return n;
+        };
+        const std::size_t coarse_five = five.log.size() - five.levels[0].op_end,
+                          coarse_one = one.log.size() - one.levels[0].op_end;
+        MESSAGE("operations after level 0: " << coarse_five << " with 5 rounds (" << between_rounds(five)
+                                             << " flips and moves), " << coarse_one << " with 1");
+        CHECK(between_rounds(one) == 0);
+        CHECK(between_rounds(five) > coarse_five / 10);
+        CHECK(coarse_one < coarse_five);
+        // Level 0 is the same mesh, bit for bit.
+        CHECK(one.levels[0].op_end == five.levels[0].op_end);
+        const IndexedMesh a = extract_level(one, 0), b = extract_level(five, 0);
+        REQUIRE(a.positions.size() == b.positions.size());
+        CHECK(std::memcmp(a.positions.data(), b.positions.data(), 12 * a.positions.size()) == 0);
+        CHECK(a.triangles == b.triangles);
+        // The paper's algorithm alone keeps coarse levels about as even and
+        // still doubles the median.
+        for (std::size_t k = 1; k < 3; ++k)
+        {
+            const double s1 = one.levels[k].edges.relative_spread(), s5 = five.levels[k].edges.relative_spread();
+            const double r = one.levels[k].edges.median / one.levels[k - 1].edges.median;
+            MESSAGE("level " << k << ": iqr/median " << s1 << " (1 round) against " << s5 << " (5), median ratio " << r);
+            CHECK(s1 <= 1.25 * s5);
+            CHECK(r >= 1.8);
+            CHECK(r <= 2.2);
+            CHECK(one.levels[k].bound <= one.levels[k].max_shape_change);
+        }
+    }
 }

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/metrics/hausdorff.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -38,6 +39,8 @@ Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& opti
         o.resolution = scale * options.resolution;
         o.spread = scale * options.spread;
         o.max_shape_change = options.max_shape_change * std::pow(options.shape_change_growth, double(k));
+        if (k > 0)
+            o.rounds = std::max(1u, options.coarse_rounds);
         o.observer = &h.log;
         o.state = &state;
         const NormalizeReport r = normalize(mesh, o);

@@ -36,7 +36,15 @@ struct HierarchyOptions
     /// coarsen its predecessor (no collapse applied): it is too small to go on.
     std::size_t min_faces = 100;
     bool measure_hausdorff = true; ///< measure each level against the input (dense sampling)
-    NormalizeOptions normalize;    ///< rules, rounds, ...; lengths and observer are set per level
+    /// Level 0 takes NormalizeOptions::rounds (flips and relaxation between
+    /// rounds make the even sampling); levels 1 and up take these. 1, the
+    /// default, is the paper's algorithm alone: a coarse level starts from a
+    /// level already even, and measured on the nine shared meshes at 14 bits
+    /// (README) 5 rounds there left its spread about the same on all but the
+    /// cylinder while making the stream of the levels 6–21% larger, since
+    /// every flip and relaxation move of a coarse level is a record to undo.
+    unsigned coarse_rounds = 1;
+    NormalizeOptions normalize; ///< rules, rounds of level 0, ...; lengths and observer are set per level
 };
 
 struct HierarchyLevel

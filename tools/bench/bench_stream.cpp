@@ -14,7 +14,7 @@
 // half-edge collapses, "endpoint"; "hybrid", CollapsePlacement::hybrid),
 // measured one after the other.
 //
-//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--placement plane|endpoint|hybrid|all]
+//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--coarse-rounds R] [--placement plane|endpoint|hybrid|all]
 //                [--triangles N] [--repeat N] [--only NAME]
 
 #include "core/hierarchy/hierarchy.h"
@@ -81,7 +81,7 @@ long draco_bytes(const IndexedMesh& m, const fs::path& dir)
 
 struct Options
 {
-    unsigned levels = 4, rounds = 5;
+    unsigned levels = 4, rounds = 5, coarse_rounds = 1;
     std::vector<CollapsePlacement> placements = {CollapsePlacement::plane_projection, CollapsePlacement::endpoint,
                                                  CollapsePlacement::hybrid};
     int repeat = 9;
@@ -135,6 +135,7 @@ void bench(const std::string& mesh_name, const IndexedMesh& in, const Options& o
                                                                                    : " (plane)");
     HierarchyOptions o = bench_util::relative_hierarchy_options(in, 0.001, opt.levels);
     o.normalize.rounds = opt.rounds;
+    o.coarse_rounds = opt.coarse_rounds;
     o.normalize.collapse.placement = placement;
     // One pass of the normalizer with level 0's options, as `meshres
     // normalize` runs it (the halfedge mesh built from the input included).
@@ -216,7 +217,7 @@ int main(int argc, char** argv)
     Options opt;
     std::size_t triangles = 1'000'000;
     std::string only; // measure only the meshes whose name contains this
-    const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] "
+    const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--coarse-rounds R] "
                         "[--placement plane|endpoint|hybrid|all] [--triangles N] [--repeat N] [--only NAME]\n";
     for (int i = 1; i < argc; i += 2)
     {
@@ -232,6 +233,8 @@ int main(int argc, char** argv)
             opt.levels = unsigned(std::atoi(argv[i + 1]));
         else if (!std::strcmp(argv[i], "--rounds"))
             opt.rounds = unsigned(std::atoi(argv[i + 1]));
+        else if (!std::strcmp(argv[i], "--coarse-rounds"))
+            opt.coarse_rounds = unsigned(std::atoi(argv[i + 1]));
         else if (!std::strcmp(argv[i], "--repeat"))
             opt.repeat = std::max(1, std::atoi(argv[i + 1]));
         else if (!std::strcmp(argv[i], "--placement"))
@@ -260,14 +263,14 @@ int main(int argc, char** argv)
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
     std::printf("pinned to CPU %d (-1: not pinned); ", cpu);
-    std::printf("levels %u, rounds %u; bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
+    std::printf("levels %u, rounds %u (levels 1 and up %u); bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
                 "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
                 "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; q14f = --quantize 14 --fast-replay "
                 "(its ratio: the levels alone to drc_L0_B); level0_s = open .mrs + replay to "
                 "level 0; ply_s = read level 0 from binary PLY; pass_s = one normalize pass with level 0's options; "
                 "build/pass = (build_s + the 14-bit encode) / pass_s\n",
-                opt.levels, opt.rounds);
+                opt.levels, opt.rounds, opt.coarse_rounds);
     std::printf("%-37s %8s %3s %7s %7s %9s %7s %8s %6s %8s %6s %5s %8s %8s %5s %8s %9s %9s %8s %9s %8s %5s %9s %8s %8s %7s "
                 "%6s\n",
                 "mesh",
