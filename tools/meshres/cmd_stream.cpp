@@ -271,7 +271,7 @@ Command add_build(CLI::App& app)
                   "End the records at level 0: a smaller stream whose finest state is level 0, not the input");
     sub->add_option("--tile-vertices", args->tile_vertices,
                     "Order the records tile by tile, about N vertices each (e.g. 4096), so that replaying a large "
-                    "mesh stays in cache: at 14 bits on meshes above 32k vertices, 1.3-1.8x the replay speed for 4-7% "
+                    "mesh stays in cache: at 14 bits on meshes above 32k vertices, 1.2-1.7x the replay speed for 4-8% "
                     "more bytes; default 0, waves over the whole mesh")
         ->check(CLI::Validator(
             [](std::string& v) {
@@ -283,7 +283,7 @@ Command add_build(CLI::App& app)
     sub->add_flag("--fast-replay", args->fast_replay,
                   "Quantized streams: predict each split's kept vertex as the mirror image of the new one instead "
                   "of inverting equation 4, and name its right wing by its place in the ring: replay about 1.5x "
-                  "faster, the levels 14-26% larger at 14 bits");
+                  "faster, the levels 3-30% larger at 14 bits");
     sub->add_flag("-q,--quiet", args->quiet, "Print nothing");
     return [args] { return run_build(*args); };
 }
