@@ -264,8 +264,8 @@ Command add_build(CLI::App& app)
                     "more = flips and relaxation between rounds (a more even level 0)")
         ->capture_default_str();
     sub->add_option("--coarse-rounds", args->coarse_rounds,
-                    "Normalizer rounds of levels 1 and up: 1 = the paper's algorithm alone, as even and 6-21% "
-                    "smaller at 14 bits than 5 rounds on most meshes (README)")
+                    "Normalizer rounds of levels 1 and up: 1 = the paper's algorithm alone, 6-21% smaller at 14 bits "
+                    "than 5 rounds and about as even on most meshes (README)")
         ->capture_default_str();
     sub->add_flag("--stop-at-level-0", args->stop_at_level0,
                   "End the records at level 0: a smaller stream whose finest state is level 0, not the input");
