@@ -70,9 +70,19 @@ public:
         {
             into_.resize(n);
             from_.resize(n);
+            out_.resize(n);
         }
     }
-    bool used(std::uint32_t a, std::uint32_t b) const { return keys_[find(key(a, b))] != 0; }
+    /// Whether directed edge a -> b is in a face. \pre a was named.
+    bool used(std::uint32_t a, std::uint32_t b) const
+    {
+        const Out& o = out_[a];
+        const unsigned inline_n = std::min(o.n, kOutInline);
+        for (unsigned i = 0; i < inline_n; ++i)
+            if (o.to[i] == b)
+                return true;
+        return o.n > kOutInline && keys_[find(key(a, b))] != 0;
+    }
     /// Adds face (a, b, c) of vertices already named; false when one of its
     /// directed edges is in a face already (not an oriented manifold).
     bool add_face(std::uint32_t a, std::uint32_t b, std::uint32_t c)
@@ -81,13 +91,10 @@ public:
         for (int k = 0; k < 3; ++k)
             if (v[k] >= into_.size() || used(v[k], v[(k + 1) % 3]))
                 return false;
-        if (2 * (edges_ + 3) > keys_.size())
-            grow();
         for (int k = 0; k < 3; ++k)
         {
             const std::uint32_t p = v[k], q = v[(k + 1) % 3];
-            keys_[find(key(p, q))] = key(p, q);
-            ++edges_;
+            insert(p, q);
             if (used(q, p)) // the edge is interior now
             {
                 drop(into_[p], q);
@@ -132,6 +139,29 @@ private:
         std::uint32_t v[kKept];
         unsigned n = 0;
     };
+    // A vertex's outgoing directed edges: the first kOutInline in place (a
+    // scan of one cache line, where a hash lookup per edge was a third of
+    // opening a small stream), the rest in the hash set.
+    static constexpr unsigned kOutInline = 7;
+    struct Out
+    {
+        std::uint32_t to[kOutInline];
+        unsigned n = 0; ///< all of them, inline or not
+    };
+    void insert(std::uint32_t a, std::uint32_t b)
+    {
+        Out& o = out_[a];
+        if (o.n < kOutInline)
+            o.to[o.n] = b;
+        else
+        {
+            if (2 * (edges_ + 1) > keys_.size())
+                grow();
+            keys_[find(key(a, b))] = key(a, b);
+            ++edges_;
+        }
+        ++o.n;
+    }
     static std::uint64_t key(std::uint32_t a, std::uint32_t b) { return ((std::uint64_t(a) << 32) | b) + 1; }
     std::size_t find(std::uint64_t k) const
     {
@@ -170,9 +200,10 @@ private:
                 return;
             }
     }
-    std::vector<std::uint64_t> keys_; // open addressing, 0 = empty, at most half full
-    std::size_t edges_ = 0;
+    std::vector<std::uint64_t> keys_; // edges past a vertex's kOutInline: open addressing, 0 = empty, at most half full
+    std::size_t edges_ = 0;           // in keys_
     std::vector<Kept> into_, from_; // per vertex: u with u -> v (into) or v -> u (from) on the front
+    std::vector<Out> out_;
 };
 
 } // namespace
