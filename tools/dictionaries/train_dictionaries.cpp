@@ -51,6 +51,11 @@ int main(int argc, char** argv)
                 const IndexedMesh mesh = gen::make_sample(kind, triangles, seed);
                 HierarchyOptions o = relative_hierarchy_options(mesh, 0.001, 4);
                 o.measure_hausdorff = false; // the error bounds are not in the sections
+                // The training set is part of format 13: its dictionaries were
+                // trained on coarse levels of 5 rounds, before the default
+                // became 1 (retrained, they saved 0.01-0.25%, not worth a new
+                // version). Changing what is trained on changes the format.
+                o.coarse_rounds = 5;
                 WriteOptions w;
                 w.quantize_bits = 14;
                 w.down_to_input = false;
