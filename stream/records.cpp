@@ -56,10 +56,11 @@ void for_each_distance_key(const ReplayMesh& m, Vertex kept, std::span<const Hal
         return;
     }
     // The bits of a non-negative float order as the float does.
+    const std::uint32_t* ids = m.ring_ids().data(); // to_vertex(ring[i]), without the load
     const Eigen::Vector3f& c = m.mesh().position(kept);
     for (std::size_t i = 0; i < n; ++i)
     {
-        const Eigen::Vector3f& p = m.mesh().position(m.mesh().to_vertex(ring[i]));
+        const Eigen::Vector3f& p = m.mesh().position(Vertex(ids[i]));
         double d = 0;
         for (int k = 0; k < 3; ++k)
         {
@@ -99,13 +100,14 @@ void for_each_opposite_key(const ReplayMesh& m, Vertex kept, std::span<const Hal
         }
         return;
     }
+    const std::uint32_t* ids = m.ring_ids().data();
     const Eigen::Vector3f& c = m.mesh().position(kept);
-    const Eigen::Vector3f& l = m.mesh().position(m.mesh().to_vertex(ring[std::size_t(il)]));
+    const Eigen::Vector3f& l = m.mesh().position(Vertex(ids[il]));
     for (std::size_t i = 0; i < n; ++i)
     {
         if (int(i) == il)
             continue;
-        const Eigen::Vector3f& p = m.mesh().position(m.mesh().to_vertex(ring[i]));
+        const Eigen::Vector3f& p = m.mesh().position(Vertex(ids[i]));
         double d = 0;
         for (int k = 0; k < 3; ++k)
         {
