@@ -157,6 +157,13 @@ TEST_SUITE("cli")
                 CHECK(j.find(key) != std::string::npos);
         }
         CHECK(fs::exists(d / "h" / "hierarchy.json"));
+        // Coarse rounds change the coarse levels only.
+        REQUIRE(run("hierarchy " + sample.string() + " --out-dir " + (d / "h5").string() +
+                        " --levels 3 --coarse-rounds 5 -q",
+                    d)
+                    .code == 0);
+        CHECK(slurp(d / "h5" / "level_0.ply") == slurp(d / "h" / "level_0.ply"));
+        CHECK(slurp(d / "h5" / "level_1.ply") != slurp(d / "h" / "level_1.ply"));
         CHECK(run("hierarchy " + sample.string() + " --out-dir " + (d / "h").string() + " --levels 0", d).code != 0);
     }
 
@@ -170,6 +177,11 @@ TEST_SUITE("cli")
         REQUIRE(run("build " + sample.string() + " -o " + (d / "r1.mrs").string() + " --levels 3 --rounds 1 -q", d)
                     .code == 0);
         CHECK(fs::file_size(d / "r1.mrs") < fs::file_size(mrs));
+        // flips and relaxation at the coarse levels too: more records to undo
+        REQUIRE(run("build " + sample.string() + " -o " + (d / "c5.mrs").string() + " --levels 3 --coarse-rounds 5 -q",
+                    d)
+                    .code == 0);
+        CHECK(fs::file_size(d / "c5.mrs") > fs::file_size(mrs));
         // tile by tile: another order of the same records, the same input at the end
         REQUIRE(run("build " + sample.string() + " -o " + (d / "t.mrs").string() + " --levels 3 --tile-vertices 64 -q",
                     d)

@@ -10,6 +10,7 @@
 #include "core/metrics/topology.h"
 #include "core/repair.h"
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -182,6 +183,24 @@ const std::vector<std::pair<std::string, CollapsePlacement>>& placement_names()
 }
 
 } // namespace
+
+void RoundsArgs::apply(HierarchyOptions& o) const
+{
+    o.normalize.rounds = std::max(1u, level0);
+    o.coarse_rounds = std::max(1u, coarse);
+}
+
+void add_rounds_options(CLI::App& sub, RoundsArgs& value)
+{
+    sub.add_option("--rounds", value.level0,
+                   "Normalizer rounds of level 0: 1 = splits and collapses only (a smaller stream to the input), "
+                   "more = flips and relaxation between rounds (a more even level 0)")
+        ->capture_default_str();
+    sub.add_option("--coarse-rounds", value.coarse,
+                   "Normalizer rounds of levels 1 and up: 1 = the paper's algorithm alone, 6-21% smaller at 14 "
+                   "bits than 5 rounds and about as even on most meshes (README)")
+        ->capture_default_str();
+}
 
 void add_placement_option(CLI::App& sub, std::string& value)
 {

@@ -3,6 +3,7 @@
 // Helpers shared by the meshres subcommands: unit parsing, loading with
 // repair, summaries as JSON.
 
+#include "core/hierarchy/hierarchy.h"
 #include "core/indexed_mesh.h"
 #include "core/normalize/shape_change.h"
 
@@ -48,6 +49,16 @@ struct ResolutionArgs
 void add_placement_option(CLI::App& sub, std::string& value);
 /// The CollapsePlacement a checked --placement value names.
 CollapsePlacement parse_placement(const std::string& value);
+
+/// Normalizer rounds of a hierarchy: of level 0, and of levels 1 and up.
+struct RoundsArgs
+{
+    unsigned level0 = 5, coarse = 1; ///< NormalizeOptions::rounds and HierarchyOptions::coarse_rounds
+    /// Sets both in `o`, at least 1 each.
+    void apply(HierarchyOptions& o) const;
+};
+/// Adds --rounds and --coarse-rounds.
+void add_rounds_options(CLI::App& sub, RoundsArgs& value);
 
 /// Reads a mesh, repairs what can be repaired (printing one warning line per
 /// repair to stderr unless quiet) and refuses what cannot.

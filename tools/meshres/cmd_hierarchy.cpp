@@ -23,6 +23,7 @@ struct HierarchyArgs
     unsigned levels = 4;
     ResolutionArgs lengths;
     std::string placement = "plane";
+    RoundsArgs rounds;
     bool json = false, quiet = false;
 };
 
@@ -40,6 +41,7 @@ int run_hierarchy(const HierarchyArgs& a)
     o.max_shape_change = l0.max_shape_change;
     o.max_levels = a.levels;
     o.normalize.collapse.placement = parse_placement(a.placement);
+    a.rounds.apply(o);
     const Hierarchy h = build_hierarchy(input, o);
 
     nlohmann::ordered_json summary;
@@ -96,6 +98,7 @@ Command add_hierarchy(CLI::App& app)
                     "C_0 (level k allows 4^k·C_0): a length, Nx, or a percentage of the diagonal")
         ->capture_default_str();
     add_placement_option(*sub, args->placement);
+    add_rounds_options(*sub, args->rounds);
     sub->add_flag("--json", args->json, "Print the summary as JSON");
     sub->add_flag("-q,--quiet", args->quiet, "No warnings on stderr");
     return [args] { return run_hierarchy(*args); };

@@ -27,7 +27,7 @@ struct BuildArgs
     unsigned levels = 4;
     ResolutionArgs lengths;
     int quantize = 0;
-    unsigned rounds = 5, coarse_rounds = 1;
+    RoundsArgs rounds;
     std::string placement = "plane";
     bool stop_at_level0 = false;
     std::size_t tile_vertices = 0;
@@ -54,8 +54,7 @@ int run_build(const BuildArgs& a)
     o.max_shape_change = l0.max_shape_change;
     o.max_levels = a.levels;
     o.measure_hausdorff = false;
-    o.normalize.rounds = std::max(1u, a.rounds);
-    o.coarse_rounds = std::max(1u, a.coarse_rounds);
+    a.rounds.apply(o);
     o.normalize.collapse.placement = parse_placement(a.placement);
     const Hierarchy h = build_hierarchy(input, o);
     stream::WriteOptions w;
@@ -259,14 +258,7 @@ Command add_build(CLI::App& app)
                     "Position bits (8..30): positions on a grid over the bounding box, predictively coded; "
                     "default lossless float32");
     add_placement_option(*sub, args->placement);
-    sub->add_option("--rounds", args->rounds,
-                    "Normalizer rounds of level 0: 1 = splits and collapses only (a smaller stream to the input), "
-                    "more = flips and relaxation between rounds (a more even level 0)")
-        ->capture_default_str();
-    sub->add_option("--coarse-rounds", args->coarse_rounds,
-                    "Normalizer rounds of levels 1 and up: 1 = the paper's algorithm alone, 6-21% smaller at 14 bits "
-                    "than 5 rounds and about as even on most meshes (README)")
-        ->capture_default_str();
+    add_rounds_options(*sub, args->rounds);
     sub->add_flag("--stop-at-level-0", args->stop_at_level0,
                   "End the records at level 0: a smaller stream whose finest state is level 0, not the input");
     sub->add_option("--tile-vertices", args->tile_vertices,
