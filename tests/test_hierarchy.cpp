@@ -13,15 +13,25 @@
 
 using namespace meshres;
 
+namespace {
+
+// An unevenly tessellated bumpy sphere: 20·frequency² triangles.
+IndexedMesh bumpy_sphere(int frequency)
+{
+    gen::SphereOptions so;
+    so.frequency = frequency;
+    so.unevenness = 2.0f;
+    so.bump_amplitude = 0.05f;
+    return gen::make_sphere(so);
+}
+
+} // namespace
+
 TEST_SUITE("hierarchy")
 {
     TEST_CASE("levels double in resolution, stay within C_k, and replay exactly")
     {
-        gen::SphereOptions so;
-        so.frequency = 60; // 72k triangles
-        so.unevenness = 2.0f;
-        so.bump_amplitude = 0.05f;
-        const IndexedMesh sphere = gen::make_sphere(so);
+        const IndexedMesh sphere = bumpy_sphere(60); // 72k triangles
         HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 4);
         // The paper's equation-4 placement, half-edge collapses, and hybrid.
         for (const CollapsePlacement placement :
@@ -86,11 +96,7 @@ TEST_SUITE("hierarchy")
 
     TEST_CASE("coarse levels take their own rounds; level 0 does not depend on them")
     {
-        gen::SphereOptions so;
-        so.frequency = 40; // 32k triangles
-        so.unevenness = 2.0f;
-        so.bump_amplitude = 0.05f;
-        const IndexedMesh sphere = gen::make_sphere(so);
+        const IndexedMesh sphere = bumpy_sphere(40); // 32k triangles
         HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 3);
         o.measure_hausdorff = false;
         o.coarse_rounds = 5;
@@ -125,7 +131,8 @@ TEST_SUITE("hierarchy")
         {
             const double s1 = one.levels[k].edges.relative_spread(), s5 = five.levels[k].edges.relative_spread();
             const double r = one.levels[k].edges.median / one.levels[k - 1].edges.median;
-            MESSAGE("level " << k << ": iqr/median " << s1 << " (1 round) against " << s5 << " (5), median ratio " << r);
+            MESSAGE("level " << k << ": iqr/median " << s1 << " (1 round) against " << s5
+                             << " (5), median ratio " << r);
             CHECK(s1 <= 1.25 * s5);
             CHECK(r >= 1.8);
             CHECK(r <= 2.2);

@@ -38,11 +38,12 @@ struct HierarchyOptions
     bool measure_hausdorff = true; ///< measure each level against the input (dense sampling)
     /// Level 0 takes NormalizeOptions::rounds (flips and relaxation between
     /// rounds make the even sampling); levels 1 and up take these. 1, the
-    /// default, is the paper's algorithm alone: a coarse level starts from a
-    /// level already even, and measured on the nine shared meshes at 14 bits
-    /// (README) 5 rounds there left its spread about the same on all but the
-    /// cylinder while making the stream of the levels 6–21% larger, since
-    /// every flip and relaxation move of a coarse level is a record to undo.
+    /// default, is the paper's algorithm alone. A coarse level starts from a
+    /// level already even, where more rounds barely even it further, and
+    /// every flip and relaxation move they make is a record a stream must
+    /// undo: measured on the nine shared meshes at 14 bits (README), one round
+    /// instead of 5 made the levels' stream 6–21% smaller, and left them about
+    /// as even on all but the cylinder.
     unsigned coarse_rounds = 1;
     NormalizeOptions normalize; ///< rules, rounds of level 0, ...; lengths and observer are set per level
 };

@@ -14,8 +14,8 @@
 // half-edge collapses, "endpoint"; "hybrid", CollapsePlacement::hybrid),
 // measured one after the other.
 //
-//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--coarse-rounds R] [--placement plane|endpoint|hybrid|all]
-//                [--triangles N] [--repeat N] [--only NAME]
+//   bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--coarse-rounds R]
+//                [--placement plane|endpoint|hybrid|all] [--triangles N] [--repeat N] [--only NAME]
 
 #include "core/hierarchy/hierarchy.h"
 #include "core/io/mesh_io.h"
@@ -217,8 +217,9 @@ int main(int argc, char** argv)
     Options opt;
     std::size_t triangles = 1'000'000;
     std::string only; // measure only the meshes whose name contains this
-    const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] [--coarse-rounds R] "
-                        "[--placement plane|endpoint|hybrid|all] [--triangles N] [--repeat N] [--only NAME]\n";
+    const char* usage = "usage: bench_stream [--data DIR] [--samples DIR] [--levels K] [--rounds R] "
+                        "[--coarse-rounds R] [--placement plane|endpoint|hybrid|all] [--triangles N] [--repeat N] "
+                        "[--only NAME]\n";
     for (int i = 1; i < argc; i += 2)
     {
         if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
@@ -263,8 +264,9 @@ int main(int argc, char** argv)
     const fs::path tmp = fs::temp_directory_path() / ("meshres_bench_stream_" + std::to_string(::getpid()));
     fs::create_directories(tmp);
     std::printf("pinned to CPU %d (-1: not pinned); ", cpu);
-    std::printf("levels %u, rounds %u (levels 1 and up %u); bits per finest (input) vertex; q14 = --quantize 14; draco = draco_encoder "
-                "-qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone (--stop-at-level-0), "
+    std::printf("levels %u, rounds %u (levels 1 and up %u); bits per finest (input) vertex; q14 = --quantize 14; "
+                "draco = draco_encoder -qp 14 -cl 7 on the input; lev_q14_B = the 14-bit stream of the levels alone "
+                "(--stop-at-level-0), "
                 "drc_L0_B = Draco on level 0, the finest level; records (q14) and records/s of a full replay "
                 "(stream::Replayer); q14t = --quantize 14 --tile-vertices 4096; q14f = --quantize 14 --fast-replay "
                 "(its ratio: the levels alone to drc_L0_B); level0_s = open .mrs + replay to "
