@@ -272,6 +272,7 @@ namespace {
 struct SplitResiduals
 {
     std::uint64_t new_vertex[3] = {0, 0, 0}, kept[3] = {0, 0, 0};
+    ReplayMesh::ShareStep step; // of the new vertex's prediction
     unsigned bits() const
     {
         unsigned b = 0;
@@ -305,10 +306,10 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
         if (k == KeptVertex::shifted)
         {
             m.residuals(pk, m.predict_kept(kept, pn, k, plane, il, ir), plane, now, r.kept);
-            m.residuals(pn, m.predict_new(il, ir, k, pk), plane, pk, r.new_vertex);
+            m.residuals(pn, m.predict_new(il, ir, k, pk, r.step), plane, pk, r.new_vertex);
             return r;
         }
-        m.residuals(pn, m.predict_new(il, ir, k, now), plane, now, r.new_vertex);
+        m.residuals(pn, m.predict_new(il, ir, k, now, r.step), plane, now, r.new_vertex);
         if (k == KeptVertex::mirrored)
             m.residuals(pk, m.predict_kept(kept, pn, k, plane, il, ir), m.kept_plane(plane, k), now, r.kept);
         return r;
@@ -380,9 +381,7 @@ bool RecordEncoder::split(ReplayMesh& m, Vertex kept, Vertex wl, Vertex wr, cons
     put_residuals(kSecNewPos, m, r.new_vertex);
     if (!kept_first && mode != KeptVertex::stays)
         put_residuals(kSecKeptPos, m, r.kept);
-    if (m.split_modes()) // the reader's one prediction, for the share to adapt by
-        (void)m.predict_new(il, ir, mode, mode == KeptVertex::shifted ? pk : now);
-    m.split(kept, il, ir, pn, pk, nullptr);
+    m.split(kept, il, ir, pn, pk, r.step, nullptr);
     return swapped;
 }
 
@@ -601,8 +600,9 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         VertexPos pn, pk;
         const VertexPos now = m.position(v);
         const FanPlane plane = m.fan_plane();
+        ReplayMesh::ShareStep step;
         auto new_vertex = [&](const VertexPos& kept_at) {
-            return m.from_residuals(m.predict_new(il, ir, f.mode, kept_at), f.res, plane, kept_at, pn);
+            return m.from_residuals(m.predict_new(il, ir, f.mode, kept_at, step), f.res, plane, kept_at, pn);
         };
         bool ok = true;
         switch (f.mode)
@@ -625,7 +625,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
             return why = "vertex split: position out of range", false;
         try
         {
-            m.split(v, il, ir, pn, pk, journal);
+            m.split(v, il, ir, pn, pk, step, journal);
         }
         catch (const InvalidArgument& e)
         {

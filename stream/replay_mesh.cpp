@@ -124,7 +124,6 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
     cells_.reset(next_id_, cell_bits, unsigned(std::max(quant_.bits, 0)), grid_);
     share_ = kShareStart;
     edge_share_ = kEdgeShareStart;
-    share_step_.pending = false;
 }
 
 void ReplayMesh::reserve(std::size_t splits)
@@ -291,7 +290,7 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
     return {hs + start, n};
 }
 
-VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const
+VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at, ShareStep& step) const
 {
     const int n = int(ring_n_);
     const std::uint32_t* ids = ring_ids_.data() + ring_off_;
@@ -321,8 +320,8 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
     // of it (1/4) and of the centroid of the new vertex's future ring (moving
     // neighbours, wings, kept). Quantized, both shares adapt (split()).
     const bool mirror = mode == KeptVertex::mirrored;
-    share_step_.pending = false;
-    share_step_.edge = !mirror;
+    step = ShareStep{};
+    step.edge = !mirror;
     const double factor =
         quant_.enabled() ? double(mirror ? share_ : edge_share_) * (1.0 / 1024.0) : mirror ? 0.1875 : 0.25;
     const int future = count + (il >= 0) + (ir >= 0) + 1;
@@ -361,16 +360,16 @@ VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexP
             if (mirror)
             {
                 r.q[k] = c.q[k] + floor_to_int(factor * (m_go - m_stay));
-                share_step_.predicted[k] = r.q[k];
-                share_step_.direction[k] = m_go - m_stay;
+                step.predicted[k] = r.q[k];
+                step.direction[k] = m_go - m_stay;
                 continue;
             }
             const std::int64_t ring_sum = go[k] + c.q[k] + wings[k];
             r.q[k] = floor_to_int(0.5 * (here + factor * (m_go - m_stay)) + 0.5 * (double(ring_sum) / double(future)));
-            share_step_.predicted[k] = r.q[k];
-            share_step_.direction[k] = m_go - m_stay;
+            step.predicted[k] = r.q[k];
+            step.direction[k] = m_go - m_stay;
         }
-        share_step_.pending = true;
+        step.pending = true;
         // Grid only: residuals and decoded positions follow from r.q, so the
         // prediction's float position is never read.
         return r;
@@ -764,7 +763,7 @@ VertexPos ReplayMesh::predict_kept(Vertex kept, const VertexPos& new_pos, KeptVe
 }
 
 Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, const VertexPos& kept_pos,
-                         std::vector<UndoEntry>* journal)
+                         const ShareStep& step, std::vector<UndoEntry>* journal)
 {
     const Halfedge hl = il >= 0 ? ring_[ring_off_ + std::size_t(il)] : Halfedge();
     const Halfedge hr = ir >= 0 ? ring_[ring_off_ + std::size_t(ir)] : Halfedge();
@@ -781,7 +780,7 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
     ++next_id_;
     set(nv, new_pos);
     set(kept, kept_pos);
-    if (share_step_.pending)
+    if (step.pending)
     {
         // One step of 1/1024 towards where the new vertex was: the sign of
         // (new − prediction) · (m_go − m_stay), the same f64 operations in
@@ -789,12 +788,11 @@ Vertex ReplayMesh::split(Vertex kept, int il, int ir, const VertexPos& new_pos, 
         // (offline) as good, and an outlier moves it by one step only.
         double along = 0;
         for (int k = 0; k < 3; ++k)
-            along += double(new_pos.q[k] - share_step_.predicted[k]) * share_step_.direction[k];
-        if (share_step_.edge)
+            along += double(new_pos.q[k] - step.predicted[k]) * step.direction[k];
+        if (step.edge)
             edge_share_ = std::clamp(edge_share_ + (along > 0) - (along < 0), kEdgeShareMin, kEdgeShareMax);
         else
             share_ = std::clamp(share_ + (along > 0) - (along < 0), kShareMin, kShareMax);
-        share_step_.pending = false;
     }
     return nv;
 }

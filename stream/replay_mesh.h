@@ -159,13 +159,26 @@ public:
     /// is valid until the next call.
     std::span<const Halfedge> ring(Vertex v, RingFor use = RingFor::positions);
 
+    /// What predict_new() tells the split() that follows about a quantized
+    /// prediction, for the share it used to step by (FORMAT.md, "New vertex
+    /// share"): the prediction and m_go − m_stay. Empty in a lossless stream.
+    struct ShareStep
+    {
+        bool pending = false; ///< a quantized prediction: split() steps a share
+        bool edge = false;    ///< the share of a new vertex a whole edge away, else the mirrored one
+        std::int64_t predicted[3] = {0, 0, 0};
+        double direction[3] = {0, 0, 0};
+    };
+
     /// Splits `kept` (SurfaceMesh::vertex_split) with the wings at ring
     /// indices il and ir of ring(kept) (-1: that side is a boundary), moves
-    /// the new vertex and kept to their positions. Returns the new vertex.
+    /// the new vertex and kept to their positions, and steps the share that
+    /// `step` names (what predict_new() gave for the prediction the new
+    /// vertex was coded against). Returns the new vertex.
     /// \pre the indices are valid for ring(kept) as last computed; a missing
     ///      wing only on a boundary vertex.
     Vertex split(Vertex kept, int il, int ir, const VertexPos& new_pos, const VertexPos& kept_pos,
-                 std::vector<UndoEntry>* journal);
+                 const ShareStep& step, std::vector<UndoEntry>* journal);
     /// Collapses h (from_vertex into to_vertex). \pre mesh().is_collapse_ok(h).
     void collapse(Halfedge h, std::vector<UndoEntry>* journal);
     /// Flips e. \pre mesh().is_flip_ok(e).
@@ -197,10 +210,8 @@ public:
     /// mirrored; else (the new vertex is a whole edge away) the mean of k plus
     /// a share of that difference and the centroid of the new vertex's future
     /// ring. The shares are 3/16 and 1/4 in a lossless stream; quantized,
-    /// new_vertex_share(mirrored or not), which the split() that follows
-    /// adapts. A writer that tries several predictions for a split calls this
-    /// last for the one it codes.
-    VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at) const;
+    /// new_vertex_share(mirrored or not), which split() adapts by `step`.
+    VertexPos predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at, ShareStep& step) const;
     /// The share of a quantized split's new-vertex prediction, in 1/1024
     /// (FORMAT.md, "New vertex share"): of a mirrored split, or of a split
     /// whose new vertex is a whole edge away.
@@ -272,16 +283,7 @@ private:
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
     bool ring_sums_ = false;                   // whether they belong to the last ring
     mutable std::vector<float> placement_scratch_; // predict_kept(): the kept vertex's fan
-    // The adaptive shares: predict_new() leaves the prediction and m_go −
-    // m_stay of a quantized split for split() to step its share by.
-    std::int32_t share_ = kShareStart, edge_share_ = kEdgeShareStart;
-    struct ShareStep
-    {
-        bool pending = false, edge = false;
-        std::int64_t predicted[3] = {0, 0, 0};
-        double direction[3] = {0, 0, 0};
-    };
-    mutable ShareStep share_step_;
+    std::int32_t share_ = kShareStart, edge_share_ = kEdgeShareStart; // the adaptive shares
 };
 
 } // namespace meshres::stream::detail

@@ -315,12 +315,13 @@ TEST_SUITE("replay mesh")
                     REQUIRE(n >= 4);
                     const int il = 0, ir = int(n / 2);
                     const VertexPos c = m.position(kept);
-                    const VertexPos p = m.predict_new(il, ir, mode, c);
+                    ReplayMesh::ShareStep step;
+                    const VertexPos p = m.predict_new(il, ir, mode, c, step);
                     REQUIRE(p.q != c.q);
                     VertexPos a;
                     for (int k = 0; k < 3; ++k)
                         a.q[k] = c.q[k] + std::int64_t(std::llround(ahead * double(p.q[k] - c.q[k])));
-                    m.split(kept, il, ir, a, c, &journal);
+                    m.split(kept, il, ir, a, c, step, &journal);
                 };
                 const std::int32_t s0 = m.new_vertex_share(mirrored), other = m.new_vertex_share(!mirrored);
                 CHECK(s0 == (mirrored ? ReplayMesh::kShareStart : ReplayMesh::kEdgeShareStart));
@@ -356,10 +357,11 @@ TEST_SUITE("replay mesh")
         const std::size_t n = q.ring(v, ReplayMesh::RingFor::connectivity).size();
         REQUIRE(n >= 3);
         CHECK_THROWS_AS(q.fan_plane(), std::logic_error);
-        CHECK_THROWS_AS(q.predict_new(0, 2, KeptVertex::stays, q.position(v)), std::logic_error);
+        ReplayMesh::ShareStep step;
+        CHECK_THROWS_AS(q.predict_new(0, 2, KeptVertex::stays, q.position(v), step), std::logic_error);
         q.ring(v);
         CHECK(q.fan_plane().axis >= 0);
-        CHECK_NOTHROW(q.predict_new(0, 2, KeptVertex::stays, q.position(v)));
+        CHECK_NOTHROW(q.predict_new(0, 2, KeptVertex::stays, q.position(v), step));
 
         // Lossless streams have no fan plane, whatever the ring was for.
         ReplayMesh lossless = quantized_replay_mesh(gen::make_sphere(sphere), 0);
