@@ -52,6 +52,11 @@ std::uint32_t checksum32(const void* a, std::size_t a_size, const void* b, std::
     return sum;
 }
 
+std::uint32_t file_header_checksum(const std::uint8_t* header)
+{
+    return checksum32(header, kFileHeaderSize - 4);
+}
+
 Quantization FileHeader::quantization() const
 {
     if (!quantized())
@@ -77,7 +82,7 @@ std::string serialize(const FileHeader& h)
         put(s, v);
     put(s, h.quantization_bits);
     put(s, h.cell_bits);
-    put(s, checksum32(s.data(), s.size()));
+    put(s, file_header_checksum(reinterpret_cast<const std::uint8_t*>(s.data())));
     return s;
 }
 
@@ -93,7 +98,7 @@ bool parse_file_header(const std::uint8_t* b, FileHeader& h, std::string& why)
                      (version > kVersion ? " is newer than this reader (version " : " is no longer supported (this reader reads version ") +
                      std::to_string(kVersion) + "); rebuild it with meshres build",
                false;
-    if (get<std::uint32_t>(b + 46) != checksum32(b, 46))
+    if (get<std::uint32_t>(b + kFileHeaderSize - 4) != file_header_checksum(b))
         return why = "file header checksum mismatch", false;
     h.version = version;
     h.flags = get<std::uint16_t>(b + 6);
@@ -196,10 +201,14 @@ HeaderStatus parse_block_header(const std::uint8_t* b, std::size_t available, Bl
     return HeaderStatus::ok;
 }
 
+std::uint32_t block_checksum(const std::uint8_t* block, const BlockHeader& h)
+{
+    return checksum32(block, h.header_size - 4, block + h.header_size, h.stored_size);
+}
+
 bool block_checksum_ok(const std::uint8_t* block, const BlockHeader& h)
 {
-    const std::size_t fields = h.header_size - 4;
-    return checksum32(block, fields, block + h.header_size, h.stored_size) == get<std::uint32_t>(block + fields);
+    return block_checksum(block, h) == get<std::uint32_t>(block + h.header_size - 4);
 }
 
 std::vector<BlockView> block_views(std::string_view bytes)

@@ -36,6 +36,10 @@ struct FileHeader
 /// the `a_size` bytes at `a` followed by the `b_size` bytes at `b`.
 std::uint32_t checksum32(const void* a, std::size_t a_size, const void* b = nullptr, std::size_t b_size = 0);
 
+/// The checksum a file header stores in its last 4 bytes: of the
+/// kFileHeaderSize − 4 bytes before them, at `header`.
+std::uint32_t file_header_checksum(const std::uint8_t* header);
+
 /// The kFileHeaderSize header bytes, checksum included.
 /// \throws InvalidArgument when h.records does not fit in 32 bits.
 std::string serialize(const FileHeader& h);
@@ -72,8 +76,11 @@ enum class HeaderStatus
 /// (at most kMaxBlockHeaderSize are read), without verifying the checksum:
 /// the payload may not have arrived yet.
 HeaderStatus parse_block_header(const std::uint8_t* bytes, std::size_t available, BlockHeader& out, std::string& why);
-/// Whether the checksum of the block at `block`, parsed into `h`, covers its
-/// header and its payload (h.stored_size bytes after h.header_size).
+/// The checksum the block at `block`, parsed into `h`, should store in the
+/// last 4 bytes of its header: of the header bytes before them and of its
+/// payload (h.stored_size bytes after h.header_size).
+std::uint32_t block_checksum(const std::uint8_t* block, const BlockHeader& h);
+/// Whether the block at `block`, parsed into `h`, stores block_checksum().
 bool block_checksum_ok(const std::uint8_t* block, const BlockHeader& h);
 
 /// A block of a stream in memory.

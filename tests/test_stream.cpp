@@ -44,7 +44,7 @@ Hierarchy make_hierarchy(const IndexedMesh& m, unsigned levels)
 // XXH64 of the bytes before it) recomputed.
 void rechecksum_file_header(std::string& s)
 {
-    const std::uint32_t sum = stream::detail::checksum32(s.data(), stream::kFileHeaderSize - 4);
+    const std::uint32_t sum = stream::detail::file_header_checksum(reinterpret_cast<const std::uint8_t*>(s.data()));
     std::memcpy(s.data() + stream::kFileHeaderSize - 4, &sum, 4);
 }
 

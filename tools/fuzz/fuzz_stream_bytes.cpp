@@ -40,19 +40,14 @@ void rechecksum(std::string& s)
     if (s.size() < kFileHeaderSize)
         return;
     std::memcpy(s.data() + 4, &kVersion, 2);
-    const std::uint32_t file_sum = sd::checksum32(s.data(), kFileHeaderSize - 4);
-    std::memcpy(s.data() + kFileHeaderSize - 4, &file_sum, 4);
     auto* p = reinterpret_cast<std::uint8_t*>(s.data());
-    std::string why;
-    for (std::size_t off = kFileHeaderSize; off < s.size();)
+    const std::uint32_t file_sum = sd::file_header_checksum(p);
+    std::memcpy(p + kFileHeaderSize - 4, &file_sum, 4);
+    // Checksum bytes do not change how the headers parse.
+    for (const sd::BlockView& b : sd::block_views(s))
     {
-        sd::BlockHeader h;
-        if (sd::parse_block_header(p + off, s.size() - off, h, why) != sd::HeaderStatus::ok ||
-            s.size() - off - h.header_size < h.stored_size)
-            return;
-        const std::uint32_t sum = sd::checksum32(p + off, h.header_size - 4, p + off + h.header_size, h.stored_size);
-        std::memcpy(p + off + h.header_size - 4, &sum, 4);
-        off += h.header_size + h.stored_size;
+        const std::uint32_t sum = sd::block_checksum(b.at, b.header);
+        std::memcpy(p + b.offset + b.header.header_size - 4, &sum, 4);
     }
 }
 
