@@ -37,6 +37,7 @@ endif()
 # ---- core library ------------------------------------------------------------
 add_library(meshres_core
   # mesh
+  core/mesh_arrays.cpp
   core/surface_mesh.cpp
   core/mesh_builder.cpp
   # io

@@ -84,7 +84,7 @@ SurfaceMesh build_surface_mesh(const IndexedMesh& in)
     // grow the arrays in place, where a reallocation would hold the old and
     // the new arrays at once (the peak memory of a normalize).
     m.reserve(nv, de.size(), nf);
-    m.vpos_ = in.positions;
+    m.vpos_.assign(in.positions.begin(), in.positions.end());
     m.vhe_.assign(nv, Halfedge::invalid_index);
     m.vdel_.assign(nv, 0);
     m.fhe_.assign(nf, Halfedge::invalid_index);

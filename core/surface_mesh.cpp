@@ -43,8 +43,8 @@ namespace {
 constexpr std::size_t kGrowthChunk = 1024;
 
 // Slack elements are written before use (new_edge, new_face), so resize
-// leaves them unwritten (detail::UninitializedAllocator).
-template <class T> void grow_to(detail::GrowVector<T>& v, std::size_t n)
+// leaves them unwritten (detail::MeshArrayAllocator).
+template <class T> void grow_to(detail::MeshArray<T>& v, std::size_t n)
 {
     if (v.size() < n)
         v.resize(n);

@@ -11,12 +11,14 @@
 /// local operations; `to_indexed()` compacts.
 
 #include "core/indexed_mesh.h"
+#include "core/mesh_arrays.h"
 
 #include <Eigen/Core>
 
 #include <cstdint>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,25 +40,6 @@ struct Handle
     constexpr friend bool operator<(Handle a, Handle b) { return a.idx < b.idx; }
 };
 
-namespace detail {
-/// std::allocator whose value-initialisation (vector::resize) leaves a
-/// trivial element unwritten: the mesh grows its halfedge and face arrays a
-/// chunk at a time and writes every element before use, so zeroing the chunk
-/// first was wasted (about 3% of a replay's instructions, in memset).
-template <class T>
-struct UninitializedAllocator : std::allocator<T>
-{
-    template <class U> struct rebind { using other = UninitializedAllocator<U>; };
-    UninitializedAllocator() = default;
-    template <class U> UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
-    template <class U> void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
-    template <class U, class... A> void construct(U* p, A&&... a)
-    {
-        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
-    }
-};
-template <class T> using GrowVector = std::vector<T, UninitializedAllocator<T>>;
-} // namespace detail
 
 using Vertex = Handle<struct VertexTag>;
 using Halfedge = Handle<struct HalfedgeTag>;
@@ -147,7 +130,7 @@ public:
     void set_position(Vertex v, const Eigen::Vector3f& p) { vpos_[v.idx] = p; }
     Eigen::Vector3d point(Vertex v) const { return vpos_[v.idx].cast<double>(); }
     double edge_length(Edge e) const;
-    const std::vector<Eigen::Vector3f>& positions() const { return vpos_; }
+    std::span<const Eigen::Vector3f> positions() const { return vpos_; }
 
     // ---- local operations -------------------------------------------------
     /// Whether collapsing h (from_vertex(h) into to_vertex(h)) keeps the mesh a
@@ -235,16 +218,16 @@ private:
         ++deleted_edges_;
     }
 
-    std::vector<Eigen::Vector3f> vpos_;
-    std::vector<std::uint32_t> vhe_;
+    detail::MeshArray<Eigen::Vector3f> vpos_;
+    detail::MeshArray<std::uint32_t> vhe_;
     // Halfedge, edge and face arrays hold at least n_halfedges_ (n_halfedges_ / 2,
     // n_faces_) elements and grow a chunk at a time (grow_halfedges,
     // grow_faces), so that a new edge is a few stores rather than eleven
     // push_backs: vertex splits are the reader's hottest operation.
-    detail::GrowVector<std::uint32_t> hto_, hnext_, hprev_, hface_;
-    detail::GrowVector<std::uint32_t> fhe_;
-    std::vector<std::uint8_t> vdel_;
-    detail::GrowVector<std::uint8_t> edel_, fdel_;
+    detail::MeshArray<std::uint32_t> hto_, hnext_, hprev_, hface_;
+    detail::MeshArray<std::uint32_t> fhe_;
+    detail::MeshArray<std::uint8_t> vdel_;
+    detail::MeshArray<std::uint8_t> edel_, fdel_;
     std::uint32_t n_halfedges_ = 0, n_faces_ = 0;
     void grow_halfedges();
     void grow_faces();

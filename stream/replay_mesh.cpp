@@ -152,7 +152,7 @@ void ReplayMesh::set(Vertex v, const VertexPos& p)
             grid_.push_back(g); // a split's new vertex: inline, within reserve()
         else
         {
-            grid_.resize(v.idx + 1);
+            grid_.resize(v.idx + 1, std::array<std::int32_t, 3>{0, 0, 0});
             grid_[v.idx] = g;
         }
     }

@@ -273,7 +273,7 @@ private:
     SurfaceMesh mesh_;
     Quantization quant_;
     RecordCoding coding_;
-    std::vector<std::array<std::int32_t, 3>> grid_;
+    meshres::detail::MeshArray<std::array<std::int32_t, 3>> grid_;
     std::uint32_t next_id_ = 0;
     VertexCells cells_;
     std::vector<Halfedge> ring_;          // the last ring(): ring_n_ entries from ring_off_

@@ -3,6 +3,7 @@
 // bookkeeping: boundaries, low valence, tiny components).
 
 #include "core/error.h"
+#include "core/mesh_arrays.h"
 #include "core/surface_mesh.h"
 #include "tests/mesh_compare.h"
 #include "tools/generators/generators.h"
@@ -13,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
 using namespace meshres;
@@ -322,5 +324,40 @@ TEST_SUITE("mesh")
         CHECK(m.is_valid(&why));
         CHECK(m.find_halfedge(nv, v).is_valid());
         CHECK(m.n_faces() == before.size() + 2);
+    }
+
+    TEST_CASE("mesh arrays: large ones are huge-page aligned and keep their contents as they grow")
+    {
+        using detail::kHugePageBytes;
+        // Below the threshold: as operator new gives it; from it up, 2 MiB
+        // aligned (on Linux), every byte of the requested size writable.
+        for (const std::size_t bytes : {std::size_t(64), kHugePageBytes - 1, kHugePageBytes, 3 * kHugePageBytes + 5})
+        {
+            auto* p = static_cast<unsigned char*>(detail::allocate_mesh_array(bytes, 4));
+            REQUIRE(p != nullptr);
+#if defined(__linux__)
+            if (bytes >= kHugePageBytes)
+                CHECK(reinterpret_cast<std::uintptr_t>(p) % kHugePageBytes == 0);
+#endif
+            std::memset(p, 0xa5, bytes);
+            CHECK(p[bytes - 1] == 0xa5);
+            detail::free_mesh_array(p, bytes, 4);
+        }
+        // A vector grown by push_back across the threshold (reallocations
+        // from operator new to huge pages) keeps every element.
+        detail::MeshArray<std::uint32_t> a;
+        const std::uint32_t n = std::uint32_t(3 * kHugePageBytes / sizeof(std::uint32_t));
+        for (std::uint32_t i = 0; i < n; ++i)
+            a.push_back(i * 2654435761u);
+        bool same = true;
+        for (std::uint32_t i = 0; i < n; ++i)
+            same = same && a[i] == i * 2654435761u;
+        CHECK(same);
+        detail::MeshArray<std::uint32_t> b = a; // copies allocate by the same rule
+        CHECK(b == a);
+        a.clear();
+        a.shrink_to_fit();
+        CHECK(a.capacity() == 0);
+        CHECK_THROWS_AS(a.reserve(std::size_t(-1) / 2), std::length_error);
     }
 }
