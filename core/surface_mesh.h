@@ -84,6 +84,25 @@ public:
     Halfedge cw_rotated(Halfedge h) const { return next(opposite(h)); }
     /// Previous outgoing halfedge around from_vertex(h) (counter-clockwise).
     Halfedge ccw_rotated(Halfedge h) const { return opposite(prev(h)); }
+    /// Cache hints, no effect on the mesh: the memory that to_vertex(h) and
+    /// cw_rotated(h) read, and that halfedge(v) and position(v) read.
+    /// Out-of-range handles are ignored.
+    void prefetch_rotation(Halfedge h) const
+    {
+        if (h.idx < n_halfedges_)
+        {
+            __builtin_prefetch(hto_.data() + h.idx);
+            __builtin_prefetch(hnext_.data() + (h.idx ^ 1u));
+        }
+    }
+    void prefetch_vertex(Vertex v) const
+    {
+        if (v.idx < vhe_.size())
+        {
+            __builtin_prefetch(vhe_.data() + v.idx);
+            __builtin_prefetch(vpos_.data() + v.idx);
+        }
+    }
 
     bool is_boundary(Halfedge h) const { return !face(h).is_valid(); }
     bool is_boundary(Edge e) const { return is_boundary(halfedge(e, 0)) || is_boundary(halfedge(e, 1)); }

@@ -462,6 +462,18 @@ bool RecordDecoder::open(const std::vector<std::string>& s, std::uint32_t count,
     right_wing_by_opposition_ = coding.right_wing_by_opposition;
     remaining_ = count;
     prev_rank_ = 0;
+    has_ahead_ = false;
+    return true;
+}
+
+bool RecordDecoder::take(Fields& f, std::string& why)
+{
+    if (!has_ahead_)
+        return read(f, why);
+    has_ahead_ = false;
+    if (!ahead_ok_)
+        return why = ahead_why_, false;
+    f = ahead_;
     return true;
 }
 
@@ -538,19 +550,29 @@ bool RecordDecoder::read(Fields& f, std::string& why)
 bool RecordDecoder::skip(std::string& why)
 {
     Fields f;
-    return read(f, why);
+    return take(f, why);
 }
 
 bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::string& why)
 {
     Fields f;
-    if (!read(f, why))
+    if (!take(f, why))
         return false;
     const Vertex v(m.cells().at(f.rank));
     if (!m.is_live(v.idx))
         return why = "a record names a vertex the mesh does not have", false;
+    if (remaining_ > 0)
+    {
+        // The next center as of now: this record may move the ranks by one,
+        // which only makes the prefetch miss.
+        has_ahead_ = true;
+        ahead_ok_ = read(ahead_, ahead_why_);
+        if (ahead_ok_)
+            m.prefetch_ring(Vertex(m.cells().at(ahead_.rank)));
+    }
     const bool places = f.type == RecordType::vertex_split || f.type == RecordType::move;
     const auto ring = m.ring(v, places ? ReplayMesh::RingFor::positions : ReplayMesh::RingFor::connectivity);
+    m.prefetch_ring_step();
     const std::uint64_t n = ring.size();
     switch (f.type)
     {
@@ -597,6 +619,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         }
         if (!interior && !m.mesh().is_boundary(v))
             return why = "vertex split: a boundary side on an interior vertex", false;
+        m.prefetch_ring_step();
         VertexPos pn, pk;
         const VertexPos now = m.position(v);
         const FanPlane plane = m.fan_plane();
@@ -616,11 +639,13 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
                  new_vertex(pk);
             break;
         case KeptVertex::mirrored:
-            ok = new_vertex(now) &&
-                 m.from_residuals(m.predict_kept(v, pn, f.mode, plane, il, ir), f.res + 3,
-                                  m.kept_plane(plane, f.mode), now, pk);
+            ok = new_vertex(now);
+            m.prefetch_ring_step();
+            ok = ok && m.from_residuals(m.predict_kept(v, pn, f.mode, plane, il, ir), f.res + 3,
+                                        m.kept_plane(plane, f.mode), now, pk);
             break;
         }
+        m.prefetch_ring_step();
         if (!ok)
             return why = "vertex split: position out of range", false;
         try
@@ -631,6 +656,7 @@ bool RecordDecoder::apply(ReplayMesh& m, std::vector<UndoEntry>* journal, std::s
         {
             return why = std::string("vertex split: ") + e.what(), false;
         }
+        m.prefetch_ring_step();
         return true;
     }
     case RecordType::edge_collapse:

@@ -108,7 +108,7 @@ public:
     /// `coding`: from the file header (record_coding()), as the ReplayMesh's.
     bool open(const std::vector<std::string>& sections, std::uint32_t count, const Quantization& quantization,
               const RecordCoding& coding, std::string& why);
-    std::uint32_t remaining() const { return remaining_; }
+    std::uint32_t remaining() const { return remaining_ + (has_ahead_ && ahead_ok_ ? 1u : 0u); }
     /// Decodes the next record, checks it against `m` and applies it,
     /// journalling its undo when `journal` is given. On false (`why` says
     /// what is wrong) the mesh is unchanged.
@@ -128,6 +128,13 @@ private:
         std::uint64_t res[6];
     };
     bool read(Fields& f, std::string& why);
+    /// The next record's fields, read ahead by apply() so that the mesh
+    /// can prefetch its ring (ReplayMesh::prefetch_ring); a read error
+    /// is kept for the apply() or skip() of that record.
+    bool take(Fields& f, std::string& why);
+    Fields ahead_{};
+    std::string ahead_why_;
+    bool has_ahead_ = false, ahead_ok_ = false;
 
     ByteCursor sec_[kRefinementSections];
     BitReader raw_;

@@ -46,6 +46,9 @@ void newell_edge(std::uint64_t normal[3], const std::array<std::int32_t, 3>& p, 
 
 // Entries ring() copies to rotate a ring to its start (rings are rarely longer).
 constexpr std::size_t kRotateCopy = 16;
+// A valence-6 ring in prefetch_ring_step() calls: its first halfedge, then a
+// step per neighbour; a longer ring is left for ring() to fetch.
+constexpr int kPrefetchSteps = 8;
 static_assert(std::is_trivially_copyable_v<Halfedge>, "ring() copies halfedges with memcpy");
 
 // The two axes other than each axis, in increasing order.
@@ -110,6 +113,7 @@ void ReplayMesh::reset(const IndexedMesh& base, const std::vector<GridPoint>& gr
     const unsigned cell_bits = coding.cell_bits;
     quant_ = q;
     coding_ = coding;
+    prefetch_steps_ = 0;
     coding_.kept_by_equation4 = coding.kept_by_equation4 && q.enabled();
     mesh_ = build_surface_mesh(base);
     next_id_ = std::uint32_t(mesh_.vertices_size());
@@ -288,6 +292,50 @@ std::span<const Halfedge> ReplayMesh::ring(Vertex v, RingFor use)
         }
     ring_off_ = start;
     return {hs + start, n};
+}
+
+void ReplayMesh::prefetch_ring(Vertex v)
+{
+    prefetch_steps_ = 0;
+    if (v.idx >= mesh_.vertices_size())
+        return;
+    mesh_.prefetch_vertex(v);
+    if (v.idx < grid_.size())
+        __builtin_prefetch(grid_.data() + v.idx);
+    prefetch_v_ = v;
+    prefetch_first_ = Halfedge();
+    prefetch_steps_ = kPrefetchSteps;
+}
+
+void ReplayMesh::prefetch_ring_step()
+{
+    if (prefetch_steps_ == 0)
+        return;
+    --prefetch_steps_;
+    if (!prefetch_first_.is_valid())
+    {
+        if (prefetch_v_.idx >= mesh_.vertices_size()) // undone since prefetch_ring()
+        {
+            prefetch_steps_ = 0;
+            return;
+        }
+        prefetch_first_ = prefetch_at_ = mesh_.halfedge(prefetch_v_);
+        if (!prefetch_first_.is_valid() || prefetch_first_.idx >= mesh_.halfedges_size())
+            prefetch_steps_ = 0;
+        else
+            mesh_.prefetch_rotation(prefetch_at_);
+        return;
+    }
+    const Vertex w = mesh_.to_vertex(prefetch_at_);
+    if (w.idx < grid_.size())
+        __builtin_prefetch(grid_.data() + w.idx);
+    else
+        mesh_.prefetch_vertex(w);
+    prefetch_at_ = mesh_.cw_rotated(prefetch_at_);
+    if (prefetch_at_ == prefetch_first_ || prefetch_at_.idx >= mesh_.halfedges_size())
+        prefetch_steps_ = 0;
+    else
+        mesh_.prefetch_rotation(prefetch_at_);
 }
 
 VertexPos ReplayMesh::predict_new(int il, int ir, KeptVertex mode, const VertexPos& kept_at, ShareStep& step) const

@@ -159,6 +159,15 @@ public:
     /// is valid until the next call.
     std::span<const Halfedge> ring(Vertex v, RingFor use = RingFor::positions);
 
+    /// Starts warming the cache for a later ring(v); each
+    /// prefetch_ring_step() then loads one step of that walk, which the
+    /// previous step prefetched, and prefetches the next. A ring walk is a
+    /// chain of dependent loads that miss on a large mesh; spread over the
+    /// record before (RecordDecoder), the misses overlap its work. Only a
+    /// hint: a wrong or stale vertex costs a few loads, never a result.
+    void prefetch_ring(Vertex v);
+    void prefetch_ring_step();
+
     /// What predict_new() tells the split() that follows about a quantized
     /// prediction, for the share it used to step by (FORMAT.md, "New vertex
     /// share"): the prediction and m_go − m_stay. Empty in a lossless stream.
@@ -283,6 +292,10 @@ private:
     std::uint64_t ring_normal_[3] = {0, 0, 0}; // and its Newell normal (fan_plane)
     bool ring_sums_ = false;                   // whether they belong to the last ring
     mutable std::vector<float> placement_scratch_; // predict_kept(): the kept vertex's fan
+    // prefetch_ring(): the vertex, then its first halfedge and the one the walk is at
+    Vertex prefetch_v_;
+    Halfedge prefetch_first_, prefetch_at_;
+    int prefetch_steps_ = 0; // left to take; 0: idle
     std::int32_t share_ = kShareStart, edge_share_ = kEdgeShareStart; // the adaptive shares
 };
 

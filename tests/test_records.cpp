@@ -360,4 +360,45 @@ TEST_SUITE("stream")
             CHECK(state(reader) == state(writer));
         }
     }
+
+    TEST_CASE("a bad record after a good one: the good one applies, and the bad one fails on its own turn")
+    {
+        // apply() reads the next record's fields ahead (to prefetch its
+        // ring): an error in them must still belong to that record.
+        const IndexedMesh hex = fan(6, [](int i) { return i == 0 ? 0.5 : i == 3 ? 0.6 : 1.0; });
+        ReplayMesh writer = replay_mesh(hex, 14);
+        RecordEncoder enc;
+        enc.split(writer, Vertex(0), Vertex(1), Vertex(4), Eigen::Vector3f(0.0f, -0.3f, 0.01f),
+                  Eigen::Vector3f(0.0f, 0.3f, -0.01f));
+        ReplayMesh after_split = writer;
+        enc.move(writer, Vertex(2), Eigen::Vector3f(0.9f, 0.1f, 0.05f));
+        auto sections = enc.take();
+        REQUIRE(sections[kSecTypes].size() == 2);
+        sections[kSecTypes][1] = char(0x7e); // no such record type
+        auto same = [](const ReplayMesh& a, const ReplayMesh& b) {
+            if (a.next_id() != b.next_id() || a.mesh().faces_size() != b.mesh().faces_size())
+                return false;
+            for (std::uint32_t v = 0; v < a.next_id(); ++v)
+                if (a.position(Vertex(v)).q != b.position(Vertex(v)).q)
+                    return false;
+            return true;
+        };
+        for (const bool skip_first : {false, true})
+        {
+            CAPTURE(skip_first);
+            ReplayMesh reader = skip_first ? after_split : replay_mesh(hex, 14);
+            RecordDecoder dec;
+            std::string why;
+            REQUIRE(dec.open(sections, 2, reader.quantization(), reader.coding(), why));
+            if (skip_first)
+                REQUIRE_MESSAGE(dec.skip(why), why);
+            else
+                REQUIRE_MESSAGE(dec.apply(reader, nullptr, why), why);
+            CHECK(dec.remaining() == 1);
+            CHECK(same(reader, after_split));
+            CHECK_FALSE(dec.apply(reader, nullptr, why));
+            CHECK(why.find("unknown record type") != std::string::npos);
+            CHECK(same(reader, after_split));
+        }
+    }
 }
