@@ -1,9 +1,19 @@
 // Copyright meshres developers. MIT licence.
 #include "core/mesh_arrays.h"
 
+#include <cstdint>
 #include <cstdlib>
 
-#if defined(__linux__)
+#if defined(__SANITIZE_ADDRESS__)
+#define MESHRES_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MESHRES_ASAN 1
+#endif
+#endif
+
+#if defined(__linux__) && !defined(MESHRES_ASAN)
+#define MESHRES_HUGE_ARRAYS 1
 #include <sys/mman.h>
 #endif
 
@@ -13,8 +23,8 @@ namespace {
 
 bool huge(std::size_t bytes, std::size_t alignment)
 {
-#if defined(__linux__)
-    return bytes >= kHugePageBytes && alignment <= kHugePageBytes;
+#if defined(MESHRES_HUGE_ARRAYS)
+    return bytes >= kHugeArrayBytes && alignment <= kHugePageBytes;
 #else
     (void)bytes;
     (void)alignment;
@@ -27,20 +37,40 @@ std::size_t huge_rounded(std::size_t bytes) { return (bytes + (kHugePageBytes - 
 
 } // namespace
 
+bool huge_mesh_arrays() noexcept
+{
+#if defined(MESHRES_HUGE_ARRAYS)
+    return true;
+#else
+    return false;
+#endif
+}
+
 void* allocate_mesh_array(std::size_t bytes, std::size_t alignment)
 {
     if (huge(bytes, alignment))
     {
-        if (bytes > std::size_t(-1) - kHugePageBytes)
+#if defined(MESHRES_HUGE_ARRAYS)
+        if (bytes > std::size_t(-1) - 2 * kHugePageBytes)
             throw std::bad_alloc();
+        // Its own mapping, trimmed to a huge page boundary: freed, it goes
+        // back to the system at once, rather than fragmenting the heap.
         const std::size_t size = huge_rounded(bytes);
-        void* p = std::aligned_alloc(kHugePageBytes, size);
-        if (!p)
+        void* m = mmap(nullptr, size + kHugePageBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED)
             throw std::bad_alloc();
+        const auto at = reinterpret_cast<std::uintptr_t>(m);
+        const std::uintptr_t start = (at + kHugePageBytes - 1) & ~std::uintptr_t(kHugePageBytes - 1);
+        if (start > at)
+            munmap(m, start - at);
+        if (start + size < at + size + kHugePageBytes)
+            munmap(reinterpret_cast<void*>(start + size), at + kHugePageBytes - start);
+        void* p = reinterpret_cast<void*>(start);
 #if defined(MADV_HUGEPAGE)
         (void)madvise(p, size, MADV_HUGEPAGE); // advice: if refused, the pages stay 4 KiB
 #endif
         return p;
+#endif
     }
     if (alignment > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
         return ::operator new(bytes, std::align_val_t(alignment));
@@ -52,7 +82,11 @@ void free_mesh_array(void* p, std::size_t bytes, std::size_t alignment) noexcept
     if (!p)
         return;
     if (huge(bytes, alignment))
-        std::free(p);
+    {
+#if defined(MESHRES_HUGE_ARRAYS)
+        munmap(p, huge_rounded(bytes));
+#endif
+    }
     else if (alignment > __STDCPP_DEFAULT_NEW_ALIGNMENT__)
         ::operator delete(p, std::align_val_t(alignment));
     else

@@ -13,20 +13,27 @@
 
 namespace meshres::detail {
 
-/// Allocations at least this large are aligned to 2 MiB and, on Linux,
-/// advised as transparent huge pages (madvise MADV_HUGEPAGE; a no-op where
-/// THP is off, and what it already is where THP is always on). Fresh 4 KiB
-/// pages cost a fault each, and ring walks over tens of megabytes miss the
-/// TLB: replaying the 14-bit stream of a 1M-triangle sphere took 55,700
-/// page faults and 1.12 s in a fresh process, 5,600 and 0.66 s with huge
-/// pages (median of 9 alternating runs, glibc.malloc.hugetlb=1).
+/// The transparent huge page size of x86-64 and most ARM64 kernels.
 inline constexpr std::size_t kHugePageBytes = std::size_t(2) << 20;
+/// Arrays at least this large get, on Linux, their own mapping, 2 MiB
+/// aligned and advised as transparent huge pages (madvise MADV_HUGEPAGE; a
+/// no-op where THP is off). Fresh 4 KiB pages cost a fault each, and ring
+/// walks over tens of megabytes miss the TLB: the 14-bit stream of the
+/// generated 1M-triangle sphere replays in 0.82x the time in a fresh
+/// process, 0.92x in one whose heap is warm (9 alternating runs each),
+/// for 5% more peak memory. Smaller arrays stay on the heap: rounded up to
+/// whole huge pages and aligned inside it they cost up to 6x the memory
+/// over repeated replays, and replayed cylinder_locally_refined 10% slower.
+inline constexpr std::size_t kHugeArrayBytes = 4 * kHugePageBytes; // 8 MiB
 
-/// Memory for `bytes` bytes: huge-page aligned and advised from
-/// kHugePageBytes up, else ::operator new. \throws std::bad_alloc
+/// Memory for `bytes` bytes: on huge pages from kHugeArrayBytes up, else
+/// ::operator new. \throws std::bad_alloc
 void* allocate_mesh_array(std::size_t bytes, std::size_t alignment);
 /// Frees what allocate_mesh_array(bytes, alignment) returned.
 void free_mesh_array(void* p, std::size_t bytes, std::size_t alignment) noexcept;
+/// Whether this build maps large arrays on huge pages (Linux, and not under
+/// AddressSanitizer, which checks only the heap's bounds).
+bool huge_mesh_arrays() noexcept;
 
 /// std::allocator for mesh arrays: large ones as allocate_mesh_array()
 /// gives them, and value-initialisation (vector::resize) leaves a trivial

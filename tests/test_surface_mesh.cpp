@@ -328,17 +328,17 @@ TEST_SUITE("mesh")
 
     TEST_CASE("mesh arrays: large ones are huge-page aligned and keep their contents as they grow")
     {
+        using detail::kHugeArrayBytes;
         using detail::kHugePageBytes;
         // Below the threshold: as operator new gives it; from it up, 2 MiB
-        // aligned (on Linux), every byte of the requested size writable.
-        for (const std::size_t bytes : {std::size_t(64), kHugePageBytes - 1, kHugePageBytes, 3 * kHugePageBytes + 5})
+        // aligned (where huge_mesh_arrays()); every byte of the requested
+        // size writable.
+        for (const std::size_t bytes : {std::size_t(64), kHugeArrayBytes - 1, kHugeArrayBytes, kHugeArrayBytes + 5})
         {
             auto* p = static_cast<unsigned char*>(detail::allocate_mesh_array(bytes, 4));
             REQUIRE(p != nullptr);
-#if defined(__linux__)
-            if (bytes >= kHugePageBytes)
+            if (bytes >= kHugeArrayBytes && detail::huge_mesh_arrays())
                 CHECK(reinterpret_cast<std::uintptr_t>(p) % kHugePageBytes == 0);
-#endif
             std::memset(p, 0xa5, bytes);
             CHECK(p[bytes - 1] == 0xa5);
             detail::free_mesh_array(p, bytes, 4);
@@ -346,7 +346,7 @@ TEST_SUITE("mesh")
         // A vector grown by push_back across the threshold (reallocations
         // from operator new to huge pages) keeps every element.
         detail::MeshArray<std::uint32_t> a;
-        const std::uint32_t n = std::uint32_t(3 * kHugePageBytes / sizeof(std::uint32_t));
+        const std::uint32_t n = std::uint32_t(3 * kHugeArrayBytes / sizeof(std::uint32_t));
         for (std::uint32_t i = 0; i < n; ++i)
             a.push_back(i * 2654435761u);
         bool same = true;
