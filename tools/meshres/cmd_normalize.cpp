@@ -103,8 +103,8 @@ Command add_normalize(CLI::App& app)
 {
     auto args = std::make_shared<NormalizeArgs>();
     CLI::App* sub = app.add_subcommand("normalize", "Normalize edge lengths to a target resolution");
-    sub->add_option("input", args->input, "Input mesh (.obj .ply .off .stl)")->required();
-    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off)")->required();
+    sub->add_option("input", args->input, "Input mesh (.obj .ply .off .stl .glb .gltf .drc)")->required();
+    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off .glb .gltf .drc)")->required();
     sub->add_option("--resolution", args->lengths.resolution,
                     "Target median edge length L0: a length, or a multiple of the input's (2x)")
         ->capture_default_str();

@@ -39,7 +39,7 @@ Command add_sample(CLI::App& app)
         "sample", "Generate test data: cube (uneven polyhedral), blob (marching cubes), range (range image with "
                   "holes), terrain (DEM), sphere (smooth)");
     sub->add_option("kind", args->kind, "cube | blob | range | terrain | sphere")->required();
-    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off)")->required();
+    sub->add_option("-o,--output", args->output, "Output mesh (.obj .ply .off .glb .gltf .drc)")->required();
     sub->add_option("-n,--triangles", args->triangles, "Approximate triangle count (up to millions)")
         ->capture_default_str();
     sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
