@@ -17,6 +17,11 @@ StreamInfo stream_info(const FileHeader& header);
 RecordCoding record_coding(const StreamInfo& info);
 BlockInfo block_info(const BlockHeader& header, std::uint64_t offset, std::uint64_t first_record);
 
+/// Whether `mesh` has the vertex and face counts `block`'s header gives for
+/// the state after it; false with `why` naming both when it does not (a
+/// crafted stream whose checksums verify: the index would mislead a reader).
+bool counts_match(const BlockInfo& block, const ReplayMesh& mesh, std::string& why);
+
 /// Decodes a base block (checksum already verified) into `mesh`.
 /// \returns false with `why` when it is malformed.
 bool decode_base_block(const BlockHeader& header, const std::uint8_t* payload, const StreamInfo& info,

@@ -56,6 +56,16 @@ BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t f
     return info;
 }
 
+bool counts_match(const BlockInfo& block, const ReplayMesh& mesh, std::string& why)
+{
+    const std::size_t v = mesh.mesh().n_vertices(), f = mesh.mesh().n_faces();
+    if (v == block.vertices && f == block.faces)
+        return true;
+    why = "its header says " + std::to_string(block.vertices) + " vertices and " + std::to_string(block.faces) +
+          " faces after it, its records give " + std::to_string(v) + " and " + std::to_string(f);
+    return false;
+}
+
 bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const StreamInfo& info,
                        std::vector<std::string>& sections, ReplayMesh& mesh, std::string& why)
 {
@@ -186,6 +196,8 @@ bool Decoder::decode_block(const std::uint8_t* bh, const detail::BlockHeader& b)
             return error_ = where + "trailing bytes after the records", partial_block_ = b.items > 0, false;
         records_applied_ += b.items;
     }
+    if (!detail::counts_match(info, mesh_, why))
+        return error_ = where + why, partial_block_ = !info.base && b.items > 0, false;
     blocks_.push_back(info);
     return true;
 }

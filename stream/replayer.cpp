@@ -101,7 +101,8 @@ void Replayer::reset_to_base()
     detail::BlockHeader h;
     std::string why;
     detail::parse_block_header(at, b0.size, h, why);
-    if (!detail::decode_base_block(h, at + h.header_size, info_, sections_, mesh_, why))
+    if (!detail::decode_base_block(h, at + h.header_size, info_, sections_, mesh_, why) ||
+        !detail::counts_match(b0, mesh_, why))
         throw InputError(name_, "block 0: " + why);
     position_ = 0;
     journal_.clear();
@@ -171,10 +172,18 @@ bool Replayer::advance(std::uint64_t until)
             open_ = std::size_t(-1);
             return false;
         }
-    if (decoder_at_ == block_end && !decoder_.consumed_exactly())
+    if (decoder_at_ == block_end)
     {
-        error_ = "block " + std::to_string(b) + ": trailing bytes after the records";
-        available_ = position_;
+        if (!decoder_.consumed_exactly())
+        {
+            error_ = "block " + std::to_string(b) + ": trailing bytes after the records";
+            available_ = position_;
+        }
+        else if (!detail::counts_match(blocks_[b], mesh_, why))
+        {
+            error_ = "block " + std::to_string(b) + ": " + why;
+            available_ = position_;
+        }
     }
     return true;
 }

@@ -465,6 +465,56 @@ TEST_SUITE("stream")
         }
     }
 
+    TEST_CASE("a block header whose counts do not match its records is an error, even with a valid checksum")
+    {
+        // The counts are the index a reader seeks by (--vertices, --faces,
+        // info): a crafted stream must not get a wrong one past the readers.
+        const Hierarchy h = make_hierarchy(uneven_sphere(6), 2);
+        for (const int bits : {0, 12})
+        {
+            CAPTURE(bits);
+            const std::string good = stream::encode(h, quantized(bits, 64));
+            const std::vector<stream::detail::BlockView> views = stream::detail::block_views(good);
+            REQUIRE(views.size() >= 3);
+            for (const std::size_t k : {std::size_t(0), std::size_t(1), views.size() - 1})
+                for (const bool faces : {false, true})
+                {
+                    CAPTURE(k);
+                    CAPTURE(faces);
+                    const stream::detail::BlockView& v = views[k];
+                    stream::detail::BlockHeader forged = v.header;
+                    (faces ? forged.faces : forged.vertices) += 1;
+                    if (v.header.kind == stream::BlockKind::base) // its counts are what it decodes
+                    {
+                        forged.items = forged.vertices;
+                        forged.items2 = forged.faces;
+                    }
+                    const std::size_t end = v.offset + v.header.header_size + v.header.stored_size;
+                    const std::string bad =
+                        good.substr(0, v.offset) +
+                        stream::detail::serialize_block(
+                            forged, std::string(reinterpret_cast<const char*>(v.payload()), v.header.stored_size)) +
+                        good.substr(end);
+                    stream::Decoder d = decode(bad, bad.size());
+                    d.finish();
+                    CHECK(d.blocks().size() == k); // the forged block is not accepted
+                    if (k == 0)
+                    {
+                        CHECK(d.error().find("block 0: ") != std::string::npos);
+                        CHECK_THROWS_AS(stream::Replayer{bad}, InputError);
+                        continue;
+                    }
+                    CHECK(d.error().find("block " + std::to_string(k) + ": its header says") != std::string::npos);
+                    REQUIRE(d.has_mesh());
+                    CHECK(d.mesh().is_valid());
+                    stream::Replayer r(bad);
+                    r.step_to(r.records_available());
+                    CHECK(r.error().find("block " + std::to_string(k) + ": its header says") != std::string::npos);
+                    CHECK(r.mesh().is_valid());
+                }
+        }
+    }
+
     TEST_CASE("flipping any single bit, each in turn: an error and a state the full stream passes through")
     {
         // Every bit of a small stream, not a sample: the checksums cover every
