@@ -245,10 +245,8 @@ TEST_SUITE("generators")
             if (!grid)
                 break;
         }
-        for (const auto& p : m.positions) {
+        for (const auto& p : m.positions)
             CHECK(p.cwiseAbs().maxCoeff() == 0.5f); // on the surface
-            CHECK(p.cwiseAbs().minCoeff() <= 0.5f);
-        }
     }
 
     TEST_CASE("cube: n = 1 and other sizes")

@@ -80,16 +80,24 @@ TEST_SUITE("hierarchy")
                 {
                     CHECK(std::abs(l.edges.median - l.resolution_target) <= 0.1 * l.resolution_target);
                 }
+                // Replaying the log to level k gives the mesh the builder
+                // measured: its counts, and every order statistic of its edge
+                // lengths to the bit (a moved vertex or another face would
+                // change some length).
                 const IndexedMesh replayed = extract_level(h, k);
                 CHECK(replayed.n_faces() == l.faces);
+                CHECK(replayed.n_vertices() == l.vertices);
                 CHECK(topology_summary(replayed).euler == t0.euler);
-                if (k + 1 == h.levels.size())
-                    CHECK(edge_length_stats(replayed).median == l.edges.median);
+                const EdgeLengthStats e = edge_length_stats(replayed);
+                CHECK(e.count == l.edges.count);
+                CHECK(e.min == l.edges.min);
+                CHECK(e.q1 == l.edges.q1);
+                CHECK(e.median == l.edges.median);
+                CHECK(e.q3 == l.edges.q3);
+                CHECK(e.max == l.edges.max);
+                // The mean sums in edge order, which renumbering changes.
+                CHECK(std::abs(e.mean - l.edges.mean) <= 1e-12 * l.edges.mean);
             }
-            // Bit-exact: replaying to the last level equals building it again.
-            const IndexedMesh a = extract_level(h, 1), b = extract_level(h, 1);
-            CHECK(std::memcmp(a.positions.data(), b.positions.data(), 12 * a.positions.size()) == 0);
-            CHECK(a.triangles == b.triangles);
             CHECK_THROWS(extract_level(h, 9));
         }
     }

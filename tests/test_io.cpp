@@ -5,13 +5,13 @@
 #include "core/io/atomic_file.h"
 #include "core/io/mesh_io.h"
 #include "core/repair.h"
+#include "allocation_watch.h"
 #include "test_data.h"
 
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -580,31 +580,46 @@ TEST_SUITE("io")
         Bytes b;
         b.text(ply_binary_header("binary_little_endian", 2147483647, 1));
         b.put(0.f).put(0.f).put(0.f).put(std::uint8_t{3}).put(0).put(0).put(0);
-        const auto start = std::chrono::steady_clock::now();
-        check_bad_file(dir, "huge.ply", b.s, "header claims 2147483647 'vertex' elements");
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        CHECK(seconds < 0.5); // rejected up front, nothing reserved from the count
-
-        check_bad_file(dir, "huge_faces.ply",
+        // Each is rejected up front: nothing is reserved from a count (2^31
+        // vertices would be 24 GiB), no request reaches 1 MiB (these files
+        // are under 200 bytes).
+        auto check_bounded = [&](const std::string& name, std::string_view text, const std::string& hint,
+                                 long line = 0) {
+            test::reset_largest_allocation();
+            check_bad_file(dir, name, text, hint, line);
+            CHECK(test::largest_allocation() < (std::size_t(1) << 20));
+        };
+        check_bounded("huge.ply", b.s, "header claims 2147483647 'vertex' elements");
+        check_bounded("huge_faces.ply",
                        ply_binary_header("binary_little_endian", 3, 4000000000) + std::string(36 + 13, '\0'),
                        "header claims 4000000000 'face' elements");
-        check_bad_file(dir, "huge_ascii.ply",
+        check_bounded("huge_ascii.ply",
                        "ply\nformat ascii 1.0\nelement vertex 2147483647\nproperty float x\nproperty float y\n"
                        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
                        "0 0 0\n",
                        "header claims 2147483647 'vertex' elements", 3);
-        check_bad_file(dir, "count64.ply",
+        check_bounded("count64.ply",
                        ply_binary_header("binary_little_endian", 3, 18446744073709551615ull) + std::string(64, '\0'),
                        "header claims");
-        check_bad_file(dir, "huge.off", "OFF\n2147483647 1 0\n0 0 0\n", "header claims 2147483647 vertices", 2);
-        check_bad_file(dir, "huge_faces.off", "OFF 3 99999999999\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "header claims", 1);
-        check_bad_file(dir, "overflow.off", "OFF\n99999999999999999999999 1 0\n", "invalid vertex count", 2);
+        check_bounded("huge.off", "OFF\n2147483647 1 0\n0 0 0\n", "header claims 2147483647 vertices", 2);
+        check_bounded("huge_faces.off", "OFF 3 99999999999\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "header claims", 1);
+        check_bounded("overflow.off", "OFF\n99999999999999999999999 1 0\n", "invalid vertex count", 2);
 
         // A binary STL whose count does not match its size.
         std::string stl = stl_binary(unit_cube());
         stl[80] = '\x7f';
-        check_bad_file(dir, "count.stl", stl, "binary STL header claims 127 triangles");
+        check_bounded("count.stl", stl, "binary STL header claims 127 triangles");
         fs::remove_all(dir);
+    }
+
+    TEST_CASE("the allocation watch of the test binary sees a large request")
+    {
+        // What makes the bounds above able to fail.
+        test::reset_largest_allocation();
+        std::vector<char> big(std::size_t(32) << 20);
+        CHECK(test::largest_allocation() >= big.size());
+        test::reset_largest_allocation();
+        CHECK(test::largest_allocation() == 0);
     }
 
     TEST_CASE("bad input: faces with fewer than 3 or absurdly many vertices")

@@ -213,7 +213,49 @@ TEST_SUITE("normalizer")
                 CHECK(count_flipped_faces(r.out, c.mesh) == 0);
                 CHECK(triangle_quality(r.out).degenerate_faces == 0);
                 CHECK(std::abs(s1.median - o.resolution) < std::abs(s0.median - o.resolution));
+                // The last drain splits every edge above L0 + LD/2 (a split
+                // changes no shape), so none is left; the cap was not reached.
+                CHECK(s1.max <= (o.resolution + 0.5 * o.spread) * (1 + 1e-6));
+                CHECK_FALSE(r.report.operation_cap_reached);
+                // Where C_MAX does not bind (not the terrain, whose ridges
+                // hold its median 10-37% below L0), the median comes within
+                // 15% of L0 (measured 3-11% below it) and the spread
+                // (IQR/median) falls by a fifth at least (measured 26-73%).
+                if (c.name != "terrain")
+                {
+                    CHECK(std::abs(s1.median - o.resolution) <= 0.15 * o.resolution);
+                    CHECK(s1.relative_spread() <= 0.8 * s0.relative_spread());
+                }
             }
+    }
+
+    TEST_CASE("a narrower band LD gives a more even result (the paper's spread control)")
+    {
+        gen::CubeOptions uneven;
+        uneven.uneven = true;
+        uneven.n = 16;
+        const std::pair<std::string, IndexedMesh> cases[] = {{"bumpy sphere", bumpy_sphere()},
+                                                             {"uneven cube", gen::make_cube(uneven)}};
+        for (const auto& [name, mesh] : cases)
+        {
+            CAPTURE(name);
+            double spread[3] = {0, 0, 0};
+            const double bands[3] = {1.0, 0.5, 0.2}; // LD / L0
+            for (int i = 0; i < 3; ++i)
+            {
+                NormalizeOptions o = relative_normalize_options(mesh, 2.0, 0.005);
+                o.spread = bands[i] * o.resolution;
+                const Run r = run(mesh, o);
+                const EdgeLengthStats s = edge_length_stats(r.out);
+                spread[i] = s.relative_spread();
+                CHECK(s.max <= (o.resolution + 0.5 * o.spread) * (1 + 1e-6));
+            }
+            // Measured IQR/median, LD = L0, L0/2, L0/5: bumpy sphere 0.264,
+            // 0.184, 0.183; uneven cube 0.235, 0.205, 0.199.
+            MESSAGE(name << ": IQR/median " << spread[0] << ", " << spread[1] << ", " << spread[2]);
+            CHECK(spread[1] <= 0.9 * spread[0]);
+            CHECK(spread[2] <= 1.02 * spread[1]);
+        }
     }
 
     TEST_CASE("hybrid placement: mostly half-edge collapses, without endpoint's thin faces")

@@ -23,9 +23,11 @@ using namespace meshres;
 
 namespace {
 
-void check_round_trips(const IndexedMesh& input, const std::string& name)
+// Checks the round trips and returns the normalizer's report, so that a
+// caller can require every kind of operation among its meshes.
+NormalizeReport check_round_trips(const IndexedMesh& input, const std::string& name, double resolution_factor = 2.0)
 {
-    NormalizeOptions o = relative_normalize_options(input, 2.0, 0.002);
+    NormalizeOptions o = relative_normalize_options(input, resolution_factor, 0.002);
     OpLog log;
     o.observer = &log;
     SurfaceMesh mesh = build_surface_mesh(input);
@@ -56,6 +58,7 @@ void check_round_trips(const IndexedMesh& input, const std::string& name)
     log.revert(half, log.size() / 2, log.size());
     log.apply(half, log.size() / 2, log.size());
     CHECK(test::canonical(half.to_indexed()) == test::canonical(result));
+    return r;
 }
 
 } // namespace
@@ -68,14 +71,21 @@ TEST_SUITE("oplog")
         so.frequency = 24;
         so.unevenness = 3.0f;
         so.bump_amplitude = 0.1f;
-        check_round_trips(gen::make_sphere(so), "bumpy sphere");
+        const NormalizeReport a = check_round_trips(gen::make_sphere(so), "bumpy sphere");
         gen::RangeImageOptions ro;
         ro.width = 80;
         ro.height = 60;
-        check_round_trips(gen::make_range_image(ro), "range image");
+        const NormalizeReport b = check_round_trips(gen::make_range_image(ro), "range image");
         gen::TerrainOptions to;
         to.size = 49;
-        check_round_trips(gen::make_terrain(to), "terrain");
+        const NormalizeReport c = check_round_trips(gen::make_terrain(to), "terrain");
+        // Refined to half the resolution: mostly splits (coarsening makes few).
+        const NormalizeReport d = check_round_trips(gen::make_sphere(so), "bumpy sphere, refined", 0.5);
+        // Every kind of record went through the round trips, many times.
+        CHECK(a.splits + b.splits + c.splits + d.splits >= 1000);
+        CHECK(a.collapses + b.collapses + c.collapses + d.collapses >= 1000);
+        CHECK(a.flips + b.flips + c.flips + d.flips >= 100);
+        CHECK(a.moves + b.moves + c.moves + d.moves >= 1000);
     }
 
     TEST_CASE("redo and undo on the shared meshes")

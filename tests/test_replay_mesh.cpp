@@ -341,7 +341,7 @@ TEST_SUITE("replay mesh")
                 for (std::size_t i = journal.size(); i-- > 0;)
                 {
                     m.undo(journal[i]);
-                    CHECK(m.new_vertex_share(mirrored) >= back_to - 1); // never more than a step per split
+                    CHECK(std::abs(m.new_vertex_share(mirrored) - back_to) <= 1); // a step per split at most
                     back_to = m.new_vertex_share(mirrored);
                 }
                 CHECK(m.new_vertex_share(mirrored) == s0);

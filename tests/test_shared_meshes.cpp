@@ -23,7 +23,7 @@ TEST_SUITE("shared_meshes")
     {
         const char* names[] = {"femur.off",      "fandisk.off",     "cylinder_locally_refined.off",
                                "elephant-with-holes.off", "three_peaks.off", "blobby.off",
-                               "knot1.off",      "camel.off"};
+                               "knot1.off",      "camel.off",       "anchor_dense.off"};
         int found = 0;
         for (const char* name : names)
         {
@@ -66,6 +66,17 @@ TEST_SUITE("shared_meshes")
             MESSAGE(std::string(name) << ": flipped faces by the closest-point metric: " << flips);
             CHECK(flips * 1000 <= out.n_faces());
             CHECK(std::abs(s1.median - o.resolution) < std::abs(s0.median - o.resolution));
+            // No edge above L0 + LD/2 is left (the last drain splits them).
+            CHECK(s1.max <= (o.resolution + 0.5 * o.spread) * (1 + 1e-6));
+            CHECK_FALSE(r.operation_cap_reached);
+            // At C_MAX = 0.1% the bound stops most meshes 11-46% short of L0;
+            // the unevenly refined cylinder is not held back, and it is the
+            // paper's case: measured 4.4% below L0, spread 0.944 -> 0.149.
+            if (std::string(name) == "cylinder_locally_refined.off")
+            {
+                CHECK(std::abs(s1.median - o.resolution) <= 0.1 * o.resolution);
+                CHECK(s1.relative_spread() <= 0.25 * s0.relative_spread());
+            }
         }
         if (found == 0)
             MESSAGE("skipped: no shared meshes at " << test::shared_data_dir().string());

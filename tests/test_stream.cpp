@@ -22,6 +22,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -373,7 +374,7 @@ TEST_SUITE("stream")
                 bad[bit / 8] = char(bad[bit / 8] ^ (1 << (bit % 8)));
                 stream::Decoder d = decode(bad, bad.size());
                 d.finish();
-                CHECK((!d.error().empty() || d.complete()));
+                CHECK(!d.error().empty()); // the checksums cover every byte
                 CHECK(d.blocks().size() <= ref.blocks().size());
                 if (d.has_mesh())
                     CHECK(d.mesh().is_valid());
@@ -415,6 +416,28 @@ TEST_SUITE("stream")
                 else if (d.has_mesh()) // other ranks: records that do not fit, or another valid mesh
                     CHECK(d.mesh().is_valid());
             }
+            // Other file-header refusals (FORMAT.md "Reader rules"), each
+            // with a valid checksum: the reader names the problem.
+            auto refused = [&](const char* what, auto&& forge, const std::string& expected) {
+                CAPTURE(what);
+                std::string other = good;
+                forge(other);
+                rechecksum_file_header(other);
+                CHECK(decode(other, other.size()).error().find(expected) != std::string::npos);
+                CHECK_THROWS_AS(stream::Replayer{other}, InputError);
+            };
+            auto put_f32 = [](std::string& t, std::size_t at, float v) { std::memcpy(t.data() + at, &v, 4); };
+            auto put_u32 = [](std::string& t, std::size_t at, std::uint32_t v) { std::memcpy(t.data() + at, &v, 4); };
+            refused("NaN box", [&](std::string& t) { put_f32(t, 20, std::numeric_limits<float>::quiet_NaN()); },
+                    "bad bounding box");
+            refused("infinite box", [&](std::string& t) { put_f32(t, 36, std::numeric_limits<float>::infinity()); },
+                    "bad bounding box");
+            refused("min above max", [&](std::string& t) { put_f32(t, 20, 1e30f); }, "bad bounding box");
+            refused("no levels", [&](std::string& t) { put_u32(t, 8, 0); }, "no blocks or no levels");
+            refused("no blocks", [&](std::string& t) { put_u32(t, 12, 0); }, "no blocks or no levels");
+            refused("unknown flag", [&](std::string& t) { t[6] = char(t[6] | 0x10); }, "unsupported stream flags");
+            for (const std::uint8_t b : {std::uint8_t(bits == 0 ? 12 : 7), std::uint8_t(31)})
+                refused("quantization bits", [&](std::string& t) { t[44] = char(b); }, "bad quantization");
             // A header flag toggled, with a valid checksum.
             auto toggled = [&](std::uint16_t flag) {
                 std::string other = good;
@@ -674,14 +697,17 @@ TEST_SUITE("stream")
             }
             // Every level, visited in a scrambled order, is the level.
             std::vector<std::size_t> order{2, 0, 3, 1, 0, 2};
+            std::size_t visited = 0;
             for (const std::size_t k : order)
             {
                 if (k >= h.levels.size())
                     continue;
+                ++visited;
                 walker.seek_level(std::uint16_t(k));
                 const stream::Quantization q = walker.info().quantization;
                 CHECK(test::canonical(walker.extract()) == test::canonical(snapped(extract_level(h, k), q)));
             }
+            CHECK(visited >= 4); // levels 0, 1 and 2 at least
         }
     }
 
@@ -740,7 +766,7 @@ TEST_SUITE("stream")
         CHECK(r.seek_max_error(1e30) == 0);
     }
 
-    TEST_CASE("extract --resolution L lands within 10% of L for 20 lengths between the finest and coarsest")
+    TEST_CASE("extract --resolution L lands within 2% of L for 20 lengths between the finest and coarsest")
     {
         const fs::path d = test::scratch_dir("stream_resolution");
         const std::string mrs = (d / "f.mrs").string();
@@ -762,7 +788,10 @@ TEST_SUITE("stream")
             const double got = edge_length_stats(read_mesh(out)).median;
             CAPTURE(l);
             CAPTURE(got);
-            CHECK(std::abs(got - l) <= 0.1 * l);
+            // The issue asks for 10%; the search over records measures the
+            // real mesh, and the README gives 0.45% on fandisk. The nearest
+            // block state alone would be far off: levels double.
+            CHECK(std::abs(got - l) <= 0.02 * l);
             worst = std::max(worst, std::abs(got - l) / l);
         }
         MESSAGE("worst relative median error over 20 resolutions: " << worst);
@@ -787,6 +816,7 @@ TEST_SUITE("stream")
         const auto j = info_json(d, mrs);
         CHECK(j["quantization"]["bits"] == 16);
         CHECK(j["complete"] == true);
+        REQUIRE(j["states"].size() == 5); // levels 0-3 and the input
         for (const auto& s : j["states"])
         {
             const std::string level = s["level"].is_string() ? "" : " --level " + s["level"].dump();

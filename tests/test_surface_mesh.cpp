@@ -82,9 +82,16 @@ std::uint64_t splitmix(std::uint64_t& s)
     return z ^ (z >> 31);
 }
 
-void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
+// Random splits, collapses and flips, the mesh checked every 97 steps.
+// Returns how many of each were applied (a refusal applies nothing).
+struct OpCounts
+{
+    int splits = 0, collapses = 0, flips = 0;
+};
+OpCounts random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
 {
     const Topo t0 = topo(m);
+    OpCounts n;
     std::string why;
     for (int s = 0; s < steps; ++s)
     {
@@ -95,7 +102,10 @@ void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
         if (kind == 2)
         {
             if (m.is_flip_ok(e))
+            {
                 m.flip(e);
+                ++n.flips;
+            }
         }
         else if (kind == 1)
         {
@@ -104,6 +114,7 @@ void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
             {
                 const Vertex keep = m.to_vertex(h);
                 m.collapse(h);
+                ++n.collapses;
                 REQUIRE(!m.is_deleted(keep));
             }
         }
@@ -112,6 +123,7 @@ void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
             const Halfedge h = SurfaceMesh::halfedge(e, 0);
             const Eigen::Vector3f p = 0.5f * (m.position(m.to_vertex(h)) + m.position(m.from_vertex(h)));
             m.split(e, p);
+            ++n.splits;
         }
         if (s % 97 == 0 || s == steps - 1)
         {
@@ -122,6 +134,7 @@ void random_ops(SurfaceMesh& m, int steps, std::uint64_t seed)
             REQUIRE(t.loops == t0.loops);
         }
     }
+    return n;
 }
 
 } // namespace
@@ -228,10 +241,19 @@ TEST_SUITE("mesh")
     {
         for (std::uint64_t seed = 1; seed <= 6; ++seed)
         {
+            CAPTURE(seed);
             SurfaceMesh g = build_surface_mesh(grid(6, 5));
-            random_ops(g, 3000, seed);
+            const OpCounts a = random_ops(g, 3000, seed);
             SurfaceMesh o = build_surface_mesh(octahedron());
-            random_ops(o, 3000, seed * 7919);
+            const OpCounts b = random_ops(o, 3000, seed * 7919);
+            // The invariants held over many operations of each kind, not
+            // over refusals (a third of the steps try each kind).
+            for (const OpCounts& n : {a, b})
+            {
+                CHECK(n.splits >= 150);
+                CHECK(n.collapses >= 100);
+                CHECK(n.flips >= 100);
+            }
         }
     }
 
