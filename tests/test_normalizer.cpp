@@ -236,8 +236,10 @@ TEST_SUITE("normalizer")
         uneven.n = 16;
         const std::pair<std::string, IndexedMesh> cases[] = {{"bumpy sphere", bumpy_sphere()},
                                                              {"uneven cube", gen::make_cube(uneven)}};
-        for (const auto& [name, mesh] : cases)
+        for (const auto& c : cases)
         {
+            const std::string& name = c.first; // not a structured binding: CAPTURE's lambda needs clang 16 for those
+            const IndexedMesh& mesh = c.second;
             CAPTURE(name);
             double spread[3] = {0, 0, 0};
             const double bands[3] = {1.0, 0.5, 0.2}; // LD / L0
