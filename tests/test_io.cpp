@@ -616,8 +616,12 @@ TEST_SUITE("io")
     {
         // What makes the bounds above able to fail.
         test::reset_largest_allocation();
-        std::vector<char> big(std::size_t(32) << 20);
-        CHECK(test::largest_allocation() >= big.size());
+        // Through a volatile pointer: a new/delete pair whose memory is not
+        // used may be elided (clang -O3 does), and this one must happen.
+        void* (*volatile allocate)(std::size_t) = ::operator new;
+        void* big = allocate(std::size_t(32) << 20);
+        CHECK(test::largest_allocation() >= (std::size_t(32) << 20));
+        ::operator delete(big);
         test::reset_largest_allocation();
         CHECK(test::largest_allocation() == 0);
     }
