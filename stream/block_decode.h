@@ -7,10 +7,18 @@
 #include "stream/replay_mesh.h"
 #include "stream/stream.h"
 
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
 namespace meshres::stream::detail {
+
+/// Opens a stream file for reading.
+/// \throws InputError naming `path` when it cannot be opened or is not a
+/// regular file (a directory, a device such as /dev/zero, a FIFO): a reader
+/// must not wait on, or read without end from, what is not a file.
+std::ifstream open_stream_file(const std::filesystem::path& path);
 
 StreamInfo stream_info(const FileHeader& header);
 /// How the stream's records are coded (ReplayMesh::reset, RecordDecoder::open).

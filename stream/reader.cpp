@@ -56,6 +56,22 @@ BlockInfo block_info(const BlockHeader& b, std::uint64_t offset, std::uint64_t f
     return info;
 }
 
+std::ifstream open_stream_file(const std::filesystem::path& path)
+{
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (ec)
+        throw InputError(path.string(), "cannot open: " + ec.message());
+    if (status.type() != std::filesystem::file_type::regular)
+        throw InputError(path.string(), status.type() == std::filesystem::file_type::directory
+                                            ? "is a directory, not a stream file"
+                                            : "is not a regular file");
+    std::ifstream f(path, std::ios::binary);
+    if (!f)
+        throw InputError(path.string(), "cannot open");
+    return f;
+}
+
 bool counts_match(const BlockInfo& block, const ReplayMesh& mesh, std::string& why)
 {
     const std::size_t v = mesh.mesh().n_vertices(), f = mesh.mesh().n_faces();
@@ -204,12 +220,10 @@ bool Decoder::decode_block(const std::uint8_t* bh, const detail::BlockHeader& b)
 
 Decoder read_file(const std::filesystem::path& path, std::uint16_t stop_at_level)
 {
-    std::ifstream f(path, std::ios::binary);
-    if (!f)
-        throw InputError(path.string(), "cannot open");
+    std::ifstream f = detail::open_stream_file(path);
     Decoder d(stop_at_level, path.string());
     std::vector<char> chunk(1 << 16);
-    while (f && !d.stopped())
+    while (f && !d.stopped() && d.error().empty()) // an error ends the reading, not only the decoding
     {
         f.read(chunk.data(), std::streamsize(chunk.size()));
         if (f.gcount() > 0)

@@ -25,10 +25,16 @@ Replayer::Replayer(std::string bytes, std::string name, const ReplayerOptions& o
 
 Replayer Replayer::open(const std::filesystem::path& path, const ReplayerOptions& options)
 {
-    std::ifstream f(path, std::ios::binary);
-    if (!f)
-        throw InputError(path.string(), "cannot open");
-    std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::ifstream f = detail::open_stream_file(path);
+    // The header first: a file that is not a stream is not read through.
+    std::string bytes(kFileHeaderSize, '\0');
+    f.read(bytes.data(), std::streamsize(bytes.size()));
+    bytes.resize(std::size_t(f.gcount()));
+    std::string why;
+    detail::FileHeader h;
+    if (bytes.size() == kFileHeaderSize && !detail::parse_file_header(reinterpret_cast<const std::uint8_t*>(bytes.data()), h, why))
+        throw InputError(path.string(), why);
+    bytes.append(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     if (f.bad())
         throw InputError(path.string(), "read error");
     return Replayer(std::move(bytes), path.string(), options);
@@ -69,7 +75,30 @@ bool Replayer::index(std::string& why)
             error_ = where + "unexpected block kind";
             break;
         }
-        blocks_.push_back(detail::block_info(b, offset, records));
+        const BlockInfo info = detail::block_info(b, offset, records);
+        if (i > 0 && info.records == 0)
+        {
+            // Never opened to replay: its state is the one before it, and
+            // its sections must hold no record.
+            std::string sections_why;
+            detail::RecordDecoder empty;
+            if (info.vertices != blocks_.back().vertices || info.faces != blocks_.back().faces)
+            {
+                error_ = where + "it holds no record, but its header says " + std::to_string(info.vertices) +
+                         " vertices and " + std::to_string(info.faces) + " faces after it, not " +
+                         std::to_string(blocks_.back().vertices) + " and " + std::to_string(blocks_.back().faces);
+                break;
+            }
+            if (!detail::unpack_sections(data + offset + b.header_size, b.stored_size, b.raw_size,
+                                         BlockKind::refinement, sections_, sections_why) ||
+                !empty.open(sections_, 0, info_.quantization, detail::record_coding(info_), sections_why) ||
+                !empty.consumed_exactly())
+            {
+                error_ = where + (sections_why.empty() ? "trailing bytes after the records" : sections_why);
+                break;
+            }
+        }
+        blocks_.push_back(info);
         records += blocks_.back().records;
         offset += b.header_size + b.stored_size;
     }

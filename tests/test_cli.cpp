@@ -173,6 +173,13 @@ TEST_SUITE("cli")
         const fs::path sample = meshres::test::samples_dir() / "three_peaks.off";
         const std::string mrs = (d / "s.mrs").string();
         REQUIRE(run("build " + sample.string() + " -o " + mrs + " --levels 3 -q", d).code == 0);
+        // A stream named as a mesh, or over its own input, is refused before
+        // the build; the input is untouched.
+        fs::copy_file(sample, d / "in.off");
+        const auto as_mesh = run("build " + (d / "in.off").string() + " -o " + (d / "in.off").string() + " -q", d);
+        CHECK(as_mesh.code != 0);
+        CHECK(as_mesh.err.find("name it .mrs") != std::string::npos);
+        CHECK(slurp(d / "in.off") == slurp(sample));
         // splits and collapses only: fewer records, a smaller stream
         REQUIRE(run("build " + sample.string() + " -o " + (d / "r1.mrs").string() + " --levels 3 --rounds 1 -q", d)
                     .code == 0);

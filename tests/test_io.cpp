@@ -775,6 +775,38 @@ TEST_SUITE("io")
         fs::remove_all(dir);
     }
 
+    TEST_CASE("atomic write: a device, FIFO or socket is refused, a symbolic link written through")
+    {
+        const fs::path dir = test::scratch_dir("io_atomic_special");
+        // A FIFO (a device node would need root): a rename would replace it
+        // with a regular file; it stays a FIFO and nothing is left beside it.
+        const fs::path fifo = dir / "pipe.obj";
+        REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+        try {
+            write_mesh(fifo, unit_cube());
+            FAIL("expected OutputError");
+        } catch (const OutputError& e) {
+            CHECK(contains(e.what(), fifo.string()));
+            CHECK(contains(e.what(), "not a regular file"));
+        }
+        CHECK(fs::is_fifo(fifo));
+        CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
+        // /dev/null through a link: refused, and /dev/null is untouched.
+        const fs::path to_null = dir / "null.obj";
+        fs::create_symlink("/dev/null", to_null);
+        CHECK_THROWS_AS(write_mesh(to_null, unit_cube()), OutputError);
+        CHECK(fs::is_character_file("/dev/null"));
+        CHECK(fs::is_symlink(to_null));
+        // A link to a regular file: the file gets the contents, the link stays.
+        write_bytes(dir / "real.txt", "old\n");
+        const fs::path link = dir / "link.txt";
+        fs::create_symlink("real.txt", link);
+        write_file_atomically(link, "new\n");
+        CHECK(fs::is_symlink(link));
+        CHECK(read_bytes(dir / "real.txt") == "new\n");
+        fs::remove_all(dir);
+    }
+
     TEST_CASE("atomic write: a failing writer leaves the old file and no temporary")
     {
         const fs::path dir = test::scratch_dir("io_atomic_fail");

@@ -535,6 +535,29 @@ TEST_SUITE("stream")
                     CHECK(r.error().find("block " + std::to_string(k) + ": its header says") != std::string::npos);
                     CHECK(r.mesh().is_valid());
                 }
+            // A refinement block claiming no record is never opened to
+            // replay: the index checks it (its state is the one before it,
+            // its sections hold nothing).
+            const stream::detail::BlockView& last = views.back();
+            stream::detail::BlockHeader none = last.header;
+            none.items = 0;
+            const std::string bad =
+                good.substr(0, last.offset) +
+                stream::detail::serialize_block(
+                    none, std::string(reinterpret_cast<const char*>(last.payload()), last.header.stored_size)) +
+                good.substr(last.offset + last.header.header_size + last.header.stored_size);
+            stream::Decoder d = decode(bad, bad.size());
+            d.finish();
+            CHECK(d.blocks().size() == views.size() - 1);
+            CHECK(!d.error().empty());
+            stream::Replayer r(bad);
+            CHECK(r.blocks().size() == views.size() - 1);
+            CHECK(r.error().find("block " + std::to_string(views.size() - 1) + ": it holds no record") !=
+                  std::string::npos);
+            std::uint64_t before = 0; // the records of the blocks before it
+            for (std::size_t i = 1; i + 1 < views.size(); ++i)
+                before += views[i].header.items;
+            CHECK(r.records_available() == before);
         }
     }
 

@@ -112,7 +112,17 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
 {
     if (path.empty() || !path.has_filename())
         throw OutputError("cannot write '" + describe(path) + "': not a file name");
-    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+    // A symbolic link is written through: its target is replaced, the link
+    // stays (replacing the link would cut it).
+    std::filesystem::path target = path;
+    struct stat link {};
+    if (::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode)) {
+        std::error_code ec;
+        target = std::filesystem::weakly_canonical(path, ec);
+        if (ec)
+            fail(path, "cannot resolve the symbolic link", ec.value());
+    }
+    const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
     struct stat dst {};
     if (::stat(dir.c_str(), &dst) != 0)
         fail(path, "directory " + dir.string() + " is not accessible", errno);
@@ -122,15 +132,19 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
     // Keep the permissions of a file being replaced; new files get the usual 0666 & ~umask.
     mode_t mode = 0666 & ~current_umask();
     struct stat existing {};
-    if (::stat(path.c_str(), &existing) == 0) {
+    if (::stat(target.c_str(), &existing) == 0) {
         if (S_ISDIR(existing.st_mode))
             fail(path, "it is a directory", 0);
+        // A rename would put a regular file in place of a device (as root,
+        // of /dev/null itself), a FIFO or a socket.
+        if (!S_ISREG(existing.st_mode))
+            fail(path, "it exists and is not a regular file (a device, a FIFO or a socket)", 0);
         mode = existing.st_mode & 07777;
     }
 
     // Built with append: GCC 12 gives a false -Wrestrict for "." + string.
     std::string temp_name(1, '.');
-    temp_name.append(path.filename().string()).append(".tmpXXXXXX");
+    temp_name.append(target.filename().string()).append(".tmpXXXXXX");
     std::string temp = (dir / temp_name).string();
     const int fd = ::mkstemp(temp.data());
     if (fd < 0)
@@ -167,7 +181,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
         ::unlink(temp.c_str());
         fail(path, "cannot close the temporary file", err);
     }
-    if (::rename(temp.c_str(), path.c_str()) != 0) {
+    if (::rename(temp.c_str(), target.c_str()) != 0) {
         err = errno;
         ::unlink(temp.c_str());
         fail(path, "cannot rename the temporary file into place", err);

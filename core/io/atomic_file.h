@@ -17,9 +17,12 @@ namespace meshres {
 /// with what it wrote. The temporary file (`.NAME.tmpXXXXXX` next to `path`)
 /// is removed on every failure path, including an exception thrown by
 /// `write`, which is rethrown unchanged. A new file gets permissions
-/// 0666 & ~umask; a replaced file keeps its permission bits.
+/// 0666 & ~umask; a replaced file keeps its permission bits. A symbolic
+/// link is written through (its target is replaced, the link stays).
 /// Not safe against a crash mid-write leaving the temporary behind.
-/// \throws OutputError  the directory does not exist or is not writable, the
+/// \throws OutputError  `path` is a directory or another file that is not a
+///                      regular one (a device, a FIFO, a socket), the
+///                      directory does not exist or is not writable, the
 ///                      stream failed (e.g. disk full) or the rename failed;
 ///                      the message names `path` and the system's reason.
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);

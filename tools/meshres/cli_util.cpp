@@ -112,6 +112,19 @@ void check_mesh_output_path(const std::string& path)
         throw InvalidArgument(path + ": is a directory");
 }
 
+void check_stream_output_path(const std::string& path, const std::string& input)
+{
+    // Checked before the build, which takes a while: a mesh file name is a
+    // mistake (a stream is not a mesh any reader takes), and so is the input.
+    if (format_from_extension(path))
+        throw InvalidArgument(path + ": a stream is not a mesh file; name it .mrs");
+    if (std::filesystem::is_directory(path))
+        throw InvalidArgument(path + ": is a directory");
+    std::error_code ec;
+    if (std::filesystem::equivalent(path, input, ec))
+        throw InvalidArgument(path + ": is the input file");
+}
+
 nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh)
 {
     const TopologySummary t = topology_summary(mesh);

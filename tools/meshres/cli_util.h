@@ -68,6 +68,9 @@ IndexedMesh load_mesh(const std::string& path, bool quiet);
 /// Fails early (before a long computation) if `path` has no writable mesh extension.
 /// \throws InvalidArgument.
 void check_mesh_output_path(const std::string& path);
+/// \throws InvalidArgument when `path` has a mesh file's extension, is a
+/// directory, or is the file `input`.
+void check_stream_output_path(const std::string& path, const std::string& input);
 
 /// Everything `meshres stats --json` reports about one mesh.
 nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh);

@@ -46,6 +46,7 @@ int run_build(const BuildArgs& a)
     a.lengths.validate();
     if (a.levels < 1 || a.levels > 16)
         throw InvalidArgument("--levels must be between 1 and 16");
+    check_stream_output_path(a.output, a.input);
     const IndexedMesh input = load_mesh(a.input, a.quiet);
     const ResolutionArgs::Lengths l0 = a.lengths.resolve(input);
     HierarchyOptions o;
@@ -195,9 +196,12 @@ int run_extract(const ExtractArgs& a)
     stream::ReplayerOptions ro;
     ro.undo = a.resolution || a.vertices || a.faces;
     stream::Replayer r = stream::Replayer::open(a.input, ro);
+    const std::string indexed_error = r.error(); // what the index found: a truncated or damaged file
+    bool warned = false;
     auto partial = [&](const std::string& why) {
         if (!a.allow_partial)
             throw InputError(a.input, why + " (use --allow-partial to use the states present)");
+        warned = true;
         if (!a.quiet)
             std::fprintf(stderr, "meshres: warning: %s: %s; using the %zu of %u blocks present\n", a.input.c_str(),
                          why.c_str(), r.blocks().size(), r.info().blocks);
@@ -232,6 +236,10 @@ int run_extract(const ExtractArgs& a)
         else if (!r.step_to(r.records_available()))
             partial(r.error());
     }
+    // A block can end in an error after its records applied (its counts
+    // do not match them): the state is valid, the stream is not.
+    if (!warned && r.error() != indexed_error)
+        partial(r.error());
     const IndexedMesh m = r.extract();
     write_mesh(a.output, m);
     if (!a.quiet)
