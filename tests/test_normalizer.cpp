@@ -9,6 +9,7 @@
 #include "core/metrics/topology.h"
 #include "core/normalize/normalizer.h"
 #include "core/surface_mesh.h"
+#include "tests/mesh_compare.h"
 #include "tools/generators/generators.h"
 
 #include <Eigen/Geometry>
@@ -227,6 +228,33 @@ TEST_SUITE("normalizer")
                     CHECK(s1.relative_spread() <= 0.8 * s0.relative_spread());
                 }
             }
+    }
+
+    TEST_CASE("a target far below the mesh's resolution is refused before any operation")
+    {
+        // Splits would pile up in the same fans (fandisk at L0 = 1e-9 ran for
+        // minutes); up to kMaxRefinement below the median is allowed.
+        const IndexedMesh sphere = bumpy_sphere();
+        const double median = edge_length_stats(sphere).median;
+        SurfaceMesh m = build_surface_mesh(sphere);
+        NormalizeOptions o = relative_normalize_options(sphere, 1.0, 0.001);
+        for (const double l0 : {1e-300, 1e-9 * median, median / (1.25 * kMaxRefinement)})
+        {
+            CAPTURE(l0);
+            o.resolution = l0;
+            o.spread = 0.5 * l0;
+            try
+            {
+                normalize(m, o);
+                FAIL("expected InvalidArgument");
+            }
+            catch (const InvalidArgument& e)
+            {
+                CHECK(std::string(e.what()).find("refine in steps") != std::string::npos);
+            }
+        }
+        CHECK(test::canonical(m.to_indexed()) == test::canonical(sphere)); // untouched
+        CHECK(m.n_faces() == sphere.n_faces());
     }
 
     TEST_CASE("a narrower band LD gives a more even result (the paper's spread control)")

@@ -43,7 +43,15 @@ Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& opti
             o.rounds = std::max(1u, options.coarse_rounds);
         o.observer = &h.log;
         o.state = &state;
+        const double median_before = edge_length_stats(mesh).median;
         const NormalizeReport r = normalize(mesh, o);
+        // The cap stops a target far below the mesh's resolution; the next
+        // level would then refine again (twice the target is still far
+        // below), growing the mesh level by level instead of coarsening it.
+        if (r.operation_cap_reached)
+            throw InvalidArgument("level " + std::to_string(k) + ": the normalizer stopped at its operation cap: " +
+                                  "the target resolution " + std::to_string(o.resolution) +
+                                  " is too far below the mesh's (median edge " + std::to_string(median_before) + ")");
 
         HierarchyLevel level;
         level.resolution_target = o.resolution;

@@ -71,7 +71,9 @@ struct Hierarchy
 HierarchyOptions relative_hierarchy_options(const IndexedMesh& input, double diagonal_fraction, unsigned levels);
 
 /// Builds the levels. \pre input as for build_surface_mesh.
-/// \throws InvalidArgument on non-positive L0 or LD, negative C_0.
+/// \throws InvalidArgument on non-positive L0 or LD, negative C_0, or when a
+///        level stops at the normalizer's operation cap (a target far below
+///        the mesh's resolution, NormalizeOptions::max_operations).
 Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& options);
 
 /// Level k's mesh, replayed from the input: bit-identical to the level built.

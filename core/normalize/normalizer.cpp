@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cstdio>
 #include <utility>
 #include <chrono>
 #include <cmath>
@@ -560,6 +561,32 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
     // A triangle's smallest angle is at most 60 degrees.
     if (!(options.collapse.hybrid_min_angle_deg >= 0 && options.collapse.hybrid_min_angle_deg <= 60))
         throw InvalidArgument("hybrid placement's angle must be within [0, 60] degrees");
+    // A target far below the mesh's resolution splits the same fans over and
+    // over: valences grow without bound, each operation costs its valence,
+    // and the run takes hours before the operation cap (measured: fandisk at
+    // L0 = 1e-9 had not ended after 60 s; camel at 0.01x took 105 s and 3.7
+    // GB). The median from a sample of edges, enough for a factor of 16.
+    {
+        std::vector<double> sample;
+        const std::size_t stride = std::max<std::size_t>(1, mesh.edges_size() / 4096);
+        for (std::size_t e = 0; e < mesh.edges_size(); e += stride)
+            if (!mesh.is_deleted(Edge(std::uint32_t(e))))
+                sample.push_back(mesh.edge_length(Edge(std::uint32_t(e))));
+        if (!sample.empty())
+        {
+            std::nth_element(sample.begin(), sample.begin() + std::ptrdiff_t(sample.size() / 2), sample.end());
+            const double median = sample[sample.size() / 2];
+            if (options.resolution * kMaxRefinement < median)
+            {
+                char why[256];
+                std::snprintf(why, sizeof why,
+                              "resolution (L0) %g is more than %g times below the mesh's median edge length %g "
+                              "(over %g times the faces): refine in steps",
+                              options.resolution, kMaxRefinement, median, kMaxRefinement * kMaxRefinement);
+                throw InvalidArgument(why);
+            }
+        }
+    }
     Normalizer n(mesh, options);
     return n.run();
 }

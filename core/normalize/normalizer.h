@@ -92,11 +92,16 @@ struct NormalizeReport
     double seconds = 0;
 };
 
+/// How far below the mesh's median edge length a target resolution may be
+/// (16: up to 256 times the faces). Further, splits pile up in the same fans.
+inline constexpr double kMaxRefinement = 16;
+
 /// Normalizes `mesh` in place.
 /// \pre mesh is a valid SurfaceMesh (see build_surface_mesh).
 /// \throws InvalidArgument if resolution or spread is not positive and finite,
-///         max_shape_change is negative or NaN, or
-///         collapse.hybrid_min_angle_deg is outside [0, 60].
+///         max_shape_change is negative or NaN,
+///         collapse.hybrid_min_angle_deg is outside [0, 60], or resolution is
+///         more than kMaxRefinement times below the mesh's median edge length.
 /// The result is deterministic: the same mesh and options give the same
 /// output, bit for bit, on any platform with IEEE double arithmetic.
 ///
