@@ -271,6 +271,12 @@ TEST_SUITE("cli")
         CHECK(run("extract " + (d / "part.mrs").string() + " -o " + (d / "p.ply").string() + " --allow-partial -q", d)
                   .code == 0);
         CHECK(fs::exists(d / "p.ply"));
+        // info describes a prefix, and exits non-zero unless told it is one
+        const Result info_part = run("info " + (d / "part.mrs").string(), d);
+        CHECK(info_part.code != 0);
+        CHECK(info_part.out.find("(incomplete)") != std::string::npos);
+        CHECK(info_part.err.find("--allow-partial") != std::string::npos);
+        CHECK(run("info " + (d / "part.mrs").string() + " --allow-partial", d).code == 0);
         write(d / "junk.mrs", "not a stream at all, just text");
         const Result junk = run("info " + (d / "junk.mrs").string(), d);
         CHECK(junk.code != 0);

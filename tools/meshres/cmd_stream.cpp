@@ -76,7 +76,7 @@ int run_build(const BuildArgs& a)
 struct InfoArgs
 {
     std::string input;
-    bool json = false;
+    bool json = false, allow_partial = false;
 };
 
 nlohmann::ordered_json level_json(std::uint16_t level)
@@ -166,6 +166,15 @@ int run_info(const InfoArgs& a)
                     j["bits_per_vertex"].get<double>());
     if (!r.error().empty())
         std::printf("  stopped: %s\n", r.error().c_str());
+    // The report describes what is there; a stream that is truncated or
+    // damaged is still an error unless a prefix is what the caller has.
+    if (!r.complete())
+    {
+        const std::string why = r.error().empty() ? "incomplete" : r.error();
+        if (!a.allow_partial)
+            throw InputError(a.input, why + " (use --allow-partial to describe the states present)");
+        std::fprintf(stderr, "meshres: warning: %s: %s\n", a.input.c_str(), why.c_str());
+    }
     return 0;
 }
 
@@ -295,6 +304,8 @@ Command add_info(CLI::App& app)
         "info", "Describe a stream: per level, counts, resolution, spread (measured by replaying), error, byte range and bits per vertex");
     sub->add_option("input", args->input, "Stream (.mrs)")->required();
     sub->add_flag("--json", args->json, "Print one JSON object");
+    sub->add_flag("--allow-partial", args->allow_partial,
+                  "Exit 0 on a truncated or damaged stream (the states present are described either way)");
     return [args] { return run_info(*args); };
 }
 
