@@ -122,6 +122,19 @@ IndexedMesh unit_cube()
     return m;
 }
 
+// Writing a cube to `p` fails with an OutputError naming `p` and `hint`.
+void check_write_error(const fs::path& p, const std::string& hint)
+{
+    INFO("file: ", p.string());
+    try {
+        write_mesh(p, unit_cube());
+        FAIL("expected OutputError");
+    } catch (const OutputError& e) {
+        CHECK(contains(e.what(), p.string()));
+        CHECK(contains(e.what(), hint));
+    }
+}
+
 /// Little helper to assemble binary files in either byte order.
 struct Bytes
 {
@@ -740,13 +753,7 @@ TEST_SUITE("io")
     {
         const fs::path dir = test::scratch_dir("io_atomic_dirs");
         const fs::path missing = dir / "no_such_dir" / "m.obj";
-        try {
-            write_mesh(missing, unit_cube());
-            FAIL("expected OutputError");
-        } catch (const OutputError& e) {
-            CHECK(contains(e.what(), missing.string()));
-            CHECK(contains(e.what(), "No such file or directory"));
-        }
+        check_write_error(missing, "No such file or directory");
         CHECK(!fs::exists(dir / "no_such_dir"));
 
         // Under a regular file, which is not a directory.
@@ -763,13 +770,7 @@ TEST_SUITE("io")
             fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
             unwritable = dir / "ro" / "m.obj";
         }
-        try {
-            write_mesh(unwritable, unit_cube());
-            FAIL("expected OutputError");
-        } catch (const OutputError& e) {
-            CHECK(contains(e.what(), unwritable.string()));
-            CHECK(contains(e.what(), "cannot create a temporary file"));
-        }
+        check_write_error(unwritable, "cannot create a temporary file");
         std::error_code ec;
         fs::permissions(dir / "ro", fs::perms::owner_all, ec);
         fs::remove_all(dir);
@@ -782,13 +783,7 @@ TEST_SUITE("io")
         // with a regular file; it stays a FIFO and nothing is left beside it.
         const fs::path fifo = dir / "pipe.obj";
         REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-        try {
-            write_mesh(fifo, unit_cube());
-            FAIL("expected OutputError");
-        } catch (const OutputError& e) {
-            CHECK(contains(e.what(), fifo.string()));
-            CHECK(contains(e.what(), "not a regular file"));
-        }
+        check_write_error(fifo, "not a regular file");
         CHECK(fs::is_fifo(fifo));
         CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
         // /dev/null through a link: refused, and /dev/null is untouched.
