@@ -32,7 +32,8 @@ Replayer Replayer::open(const std::filesystem::path& path, const ReplayerOptions
     bytes.resize(std::size_t(f.gcount()));
     std::string why;
     detail::FileHeader h;
-    if (bytes.size() == kFileHeaderSize && !detail::parse_file_header(reinterpret_cast<const std::uint8_t*>(bytes.data()), h, why))
+    const auto* header = reinterpret_cast<const std::uint8_t*>(bytes.data());
+    if (bytes.size() == kFileHeaderSize && !detail::parse_file_header(header, h, why))
         throw InputError(path.string(), why);
     bytes.append(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     if (f.bad())
