@@ -180,6 +180,12 @@ TEST_SUITE("cli")
         CHECK(as_mesh.code != 0);
         CHECK(as_mesh.err.find("name it .mrs") != std::string::npos);
         CHECK(slurp(d / "in.off") == slurp(sample));
+        // extract does not replace its stream, even as a .gltf's .bin
+        fs::copy_file(mrs, d / "s.bin");
+        const auto over_input = run("extract " + (d / "s.bin").string() + " -o " + (d / "s.gltf").string() + " -q", d);
+        CHECK(over_input.code != 0);
+        CHECK(over_input.err.find("would replace the input stream") != std::string::npos);
+        CHECK(slurp(d / "s.bin") == slurp(mrs));
         // splits and collapses only: fewer records, a smaller stream
         REQUIRE(run("build " + sample.string() + " -o " + (d / "r1.mrs").string() + " --levels 3 --rounds 1 -q", d)
                     .code == 0);

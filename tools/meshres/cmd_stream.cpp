@@ -190,6 +190,15 @@ struct ExtractArgs
 int run_extract(const ExtractArgs& a)
 {
     check_mesh_output_path(a.output);
+    // The mesh must not replace the stream it comes from (nor, as a .gltf,
+    // through its .bin).
+    {
+        std::error_code ec;
+        const std::filesystem::path out(a.output), bin = std::filesystem::path(a.output).replace_extension(".bin");
+        if (std::filesystem::equivalent(out, a.input, ec) ||
+            (out.extension() == ".gltf" && std::filesystem::equivalent(bin, a.input, ec)))
+            throw InvalidArgument(a.output + ": would replace the input stream " + a.input);
+    }
     const int targets = int(a.level.has_value()) + int(a.resolution.has_value()) + int(a.vertices.has_value()) +
                         int(a.faces.has_value()) + int(a.max_error.has_value());
     if (targets > 1)
