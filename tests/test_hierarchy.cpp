@@ -2,6 +2,7 @@
 // stays within its C_k of the input, and replaying the log to level k gives
 // exactly the level built.
 
+#include "core/error.h"
 #include "core/hierarchy/hierarchy.h"
 #include "core/metrics/hausdorff.h"
 #include "core/metrics/topology.h"
@@ -99,6 +100,28 @@ TEST_SUITE("hierarchy")
                 CHECK(std::abs(e.mean - l.edges.mean) <= 1e-12 * l.edges.mean);
             }
             CHECK_THROWS(extract_level(h, 9));
+        }
+    }
+
+    TEST_CASE("a level stopped at the operation cap is an error, not a finer next level")
+    {
+        // A tenth of the input's resolution is within normalize()'s limit
+        // (kMaxRefinement) but past one round's cap of operations; level 1
+        // would then refine again.
+        const IndexedMesh sphere = bumpy_sphere(12);
+        HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 3);
+        o.resolution = 0.1 * edge_length_stats(sphere).median;
+        o.spread = 0.5 * o.resolution;
+        o.measure_hausdorff = false;
+        try
+        {
+            build_hierarchy(sphere, o);
+            FAIL("expected InvalidArgument");
+        }
+        catch (const InvalidArgument& e)
+        {
+            CHECK(std::string(e.what()).find("level 0: the normalizer stopped at its operation cap") !=
+                  std::string::npos);
         }
     }
 

@@ -43,15 +43,19 @@ Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& opti
             o.rounds = std::max(1u, options.coarse_rounds);
         o.observer = &h.log;
         o.state = &state;
-        const double median_before = edge_length_stats(mesh).median;
         const NormalizeReport r = normalize(mesh, o);
         // The cap stops a target far below the mesh's resolution; the next
         // level would then refine again (twice the target is still far
         // below), growing the mesh level by level instead of coarsening it.
+        // The median it started from is measured already (the previous
+        // level's), or is the input's: no sort of every edge per level.
         if (r.operation_cap_reached)
+        {
+            const double before = k == 0 ? edge_length_stats(input).median : h.levels.back().edges.median;
             throw InvalidArgument("level " + std::to_string(k) + ": the normalizer stopped at its operation cap: " +
                                   "the target resolution " + std::to_string(o.resolution) +
-                                  " is too far below the mesh's (median edge " + std::to_string(median_before) + ")");
+                                  " is too far below the mesh's (median edge " + std::to_string(before) + ")");
+        }
 
         HierarchyLevel level;
         level.resolution_target = o.resolution;
