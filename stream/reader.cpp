@@ -107,6 +107,13 @@ Decoder::Decoder(std::uint16_t stop_at_level, std::string name) : name_(std::mov
 
 std::size_t Decoder::feed(const void* data, std::size_t size)
 {
+    if (complete() && error_.empty() && size > 0)
+    {
+        // The stream has ended: more bytes mean a damaged or concatenated file.
+        error_ = "bytes after the last block, which ends at byte " + std::to_string(offset_base_ + consumed_) +
+                 " (a damaged or concatenated file)";
+        return 0;
+    }
     if (stopped())
         return 0;
     buffer_.insert(buffer_.end(), static_cast<const std::uint8_t*>(data), static_cast<const std::uint8_t*>(data) + size);
@@ -156,6 +163,9 @@ std::size_t Decoder::feed(const void* data, std::size_t size)
         if (blocks_.back().ends_level && blocks_.back().level == stop_level_)
             stopped_ = true;
     }
+    if (complete() && error_.empty() && consumed_ < buffer_.size())
+        error_ = std::to_string(buffer_.size() - consumed_) + " bytes after the last block, which ends at byte " +
+                 std::to_string(offset_base_ + consumed_) + " (a damaged or concatenated file)";
     // Keep memory bounded by what is still undecoded.
     if (consumed_ > (1u << 20) && consumed_ == buffer_.size())
     {
@@ -226,6 +236,13 @@ Decoder read_file(const std::filesystem::path& path, std::uint16_t stop_at_level
     while (f && !d.stopped() && d.error().empty()) // an error ends the reading, not only the decoding
     {
         f.read(chunk.data(), std::streamsize(chunk.size()));
+        if (f.gcount() > 0)
+            d.feed(chunk.data(), std::size_t(f.gcount()));
+    }
+    if (d.complete() && d.error().empty())
+    {
+        // Stopped at the last block: anything after it is an error.
+        f.read(chunk.data(), 1);
         if (f.gcount() > 0)
             d.feed(chunk.data(), std::size_t(f.gcount()));
     }

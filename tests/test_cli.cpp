@@ -283,6 +283,17 @@ TEST_SUITE("cli")
         CHECK(info_part.out.find("(incomplete)") != std::string::npos);
         CHECK(info_part.err.find("--allow-partial") != std::string::npos);
         CHECK(run("info " + (d / "part.mrs").string() + " --allow-partial", d).code == 0);
+        // bytes after the last block: a damaged file, refused unless told to use the states present
+        write(d / "tail.mrs", bytes + "tail");
+        const Result tail = run("extract " + (d / "tail.mrs").string() + " -o " + (d / "tail.off").string(), d);
+        CHECK(tail.code != 0);
+        CHECK(tail.err.find("tail.mrs") != std::string::npos);
+        CHECK(tail.err.find("4 bytes after the last block") != std::string::npos);
+        CHECK(!fs::exists(d / "tail.off"));
+        CHECK(run("info " + (d / "tail.mrs").string(), d).code != 0);
+        CHECK(run("extract " + (d / "tail.mrs").string() + " -o " + (d / "tail.off").string() + " --allow-partial -q",
+                  d).code == 0);
+        CHECK(slurp(d / "tail.off") == slurp(d / "full.off"));
         write(d / "junk.mrs", "not a stream at all, just text");
         const Result junk = run("info " + (d / "junk.mrs").string(), d);
         CHECK(junk.code != 0);

@@ -488,6 +488,52 @@ TEST_SUITE("stream")
         }
     }
 
+    TEST_CASE("bytes after the last block are an error, and the state after the last block stands")
+    {
+        const Hierarchy h = make_hierarchy(uneven_sphere(6), 2);
+        const std::string good = stream::encode(h, quantized(12, 64));
+        const stream::Decoder ref = decode(good, good.size());
+        REQUIRE(ref.complete());
+        REQUIRE(ref.error().empty());
+        const auto expected = test::canonical(ref.mesh().to_indexed());
+        for (const std::string& extra : {std::string(1, '\0'), std::string("MRS1 another stream"), good})
+        {
+            CAPTURE(extra.size());
+            const std::string bad = good + extra;
+            // fed at once, and in two feeds with the extra bytes after the stream's end
+            for (const std::size_t split : {bad.size(), good.size()})
+            {
+                stream::Decoder d;
+                d.feed(bad.data(), split);
+                d.feed(bad.data() + split, bad.size() - split);
+                d.finish();
+                CHECK(d.complete());
+                CHECK(d.error().find("after the last block, which ends at byte " + std::to_string(good.size())) !=
+                      std::string::npos);
+                CHECK(test::canonical(d.mesh().to_indexed()) == expected);
+            }
+            stream::Replayer r(bad);
+            CHECK(!r.complete());
+            CHECK(r.error() == std::to_string(extra.size()) + " bytes after the last block, which ends at byte " +
+                                   std::to_string(good.size()) + " (a damaged or concatenated file)");
+            REQUIRE(r.records_available() == ref.records_applied());
+            REQUIRE(r.step_to(r.records_available()));
+            CHECK(test::canonical(r.mesh().to_indexed()) == expected);
+            // read_file stops reading at the last block: it must still look further
+            const fs::path path = fs::temp_directory_path() / "meshres_trailing.mrs";
+            test::spit(path, bad);
+            const stream::Decoder f = stream::read_file(path);
+            CHECK(f.error().find("after the last block") != std::string::npos);
+            fs::remove(path);
+        }
+        // nothing after it: no error, through read_file too
+        const fs::path path = fs::temp_directory_path() / "meshres_trailing.mrs";
+        test::spit(path, good);
+        CHECK(stream::read_file(path).error().empty());
+        CHECK(stream::Replayer::open(path).complete());
+        fs::remove(path);
+    }
+
     TEST_CASE("a block header whose counts do not match its records is an error, even with a valid checksum")
     {
         // The counts are the index a reader seeks by (--vertices, --faces,
