@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 
@@ -275,7 +276,7 @@ std::uint64_t Replayer::seek_level(std::uint16_t level)
                 throw InputError(name_, error_);
             return position_;
         }
-    throw InvalidArgument("the stream holds no complete level " +
+    throw InvalidArgument(name_ + ": the stream holds no complete level " +
                           (level == kInputLevel ? std::string("'input'") : std::to_string(level)));
 }
 
@@ -294,8 +295,9 @@ std::uint64_t Replayer::seek_max_error(double e)
         }
         smallest = std::min(smallest, b.error);
     }
-    throw InvalidArgument("no state of the stream has an error bound of at most " + std::to_string(e) +
-                          " (the smallest is " + std::to_string(smallest) + ")");
+    char bound[64];
+    std::snprintf(bound, sizeof bound, "%g (the smallest is %g)", e, double(smallest));
+    throw InvalidArgument(name_ + ": no state of the stream has an error bound of at most " + bound);
 }
 
 template <class Count>

@@ -76,6 +76,20 @@ TEST_SUITE("cli")
         CHECK(ext.err.find("mesh.xyz") != std::string::npos);
     }
 
+    TEST_CASE("an unknown command is named, with the commands there are")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_unknown");
+        const Result r = run("bogus x.off", d);
+        CHECK(r.code != 0);
+        CHECK(r.err.find("unknown command 'bogus'") != std::string::npos);
+        for (const char* name : {"normalize", "build", "extract", "export"})
+            CHECK(r.err.find(name) != std::string::npos);
+        const Result none = run("", d);
+        CHECK(none.code != 0);
+        CHECK(none.err.find("subcommand is required") != std::string::npos);
+        CHECK(run("--version", d).code == 0);
+    }
+
     TEST_CASE("a failed run leaves an existing output untouched and no temporary files")
     {
         const fs::path d = meshres::test::scratch_dir("cli_atomic");
@@ -247,6 +261,14 @@ TEST_SUITE("cli")
         CHECK(sideways.code != 0);
         CHECK(sideways.err.find("--placement") != std::string::npos);
         CHECK(!fs::exists(d / "x.mrs"));
+        for (const char* rounds : {"--rounds 0", "--coarse-rounds 0"})
+        {
+            CAPTURE(rounds);
+            const Result zero = run("build " + sample.string() + " -o " + (d / "z.mrs").string() + " " + rounds, d);
+            CHECK(zero.code != 0);
+            CHECK(zero.err.find(std::string(rounds).substr(0, std::string(rounds).size() - 2)) != std::string::npos);
+            CHECK(!fs::exists(d / "z.mrs"));
+        }
         const Result negative =
             run("build " + sample.string() + " -o " + (d / "n.mrs").string() + " --tile-vertices -5 -q", d);
         CHECK(negative.code != 0);
@@ -283,6 +305,14 @@ TEST_SUITE("cli")
         CHECK(info_part.out.find("(incomplete)") != std::string::npos);
         CHECK(info_part.err.find("--allow-partial") != std::string::npos);
         CHECK(run("info " + (d / "part.mrs").string() + " --allow-partial", d).code == 0);
+        // an error target no state present meets: the bound printed as given, and the file named
+        const Result tight = run("extract " + (d / "part.mrs").string() + " -o " + (d / "t9.ply").string() +
+                                     " --max-error 1e-9 --allow-partial -q",
+                                 d);
+        CHECK(tight.code != 0);
+        CHECK(tight.err.find("part.mrs: no state of the stream has an error bound of at most 1e-09 (the smallest is ") !=
+              std::string::npos);
+        CHECK(!fs::exists(d / "t9.ply"));
         // bytes after the last block: a damaged file, refused unless told to use the states present
         write(d / "tail.mrs", bytes + "tail");
         const Result tail = run("extract " + (d / "tail.mrs").string() + " -o " + (d / "tail.off").string(), d);

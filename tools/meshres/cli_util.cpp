@@ -199,20 +199,29 @@ const std::vector<std::pair<std::string, CollapsePlacement>>& placement_names()
 
 void RoundsArgs::apply(HierarchyOptions& o) const
 {
-    o.normalize.rounds = std::max(1u, level0);
-    o.coarse_rounds = std::max(1u, coarse);
+    o.normalize.rounds = level0;
+    o.coarse_rounds = coarse;
 }
 
 void add_rounds_options(CLI::App& sub, RoundsArgs& value)
 {
+    const CLI::Validator at_least_one(
+        [](std::string& v) {
+            const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
+            return digits && v.find_first_not_of('0') != std::string::npos ? std::string()
+                                                                            : "must be 1 or more, not " + v;
+        },
+        "N>=1");
     sub.add_option("--rounds", value.level0,
                    "Normalizer rounds of level 0: 1 = splits and collapses only (a smaller stream to the input), "
                    "more = flips and relaxation between rounds (a more even level 0)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(at_least_one);
     sub.add_option("--coarse-rounds", value.coarse,
                    "Normalizer rounds of levels 1 and up: 1 = the paper's algorithm alone, 6-21% smaller at 14 "
                    "bits than 5 rounds and about as even on most meshes (README)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(at_least_one);
 }
 
 void add_placement_option(CLI::App& sub, std::string& value)

@@ -8,6 +8,7 @@
 #include <exception>
 #include <map>
 #include <new>
+#include <string>
 
 int main(int argc, char** argv)
 {
@@ -21,6 +22,20 @@ int main(int argc, char** argv)
     {
         auto cmd = add(app);
         commands[app.get_subcommands({}).back()] = cmd;
+    }
+    // CLI11 would say only that a subcommand is required: name the word it did not know.
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({}))
+    {
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+        known = known || (argc > 1 && sub->check_name(argv[1]));
+    }
+    if (argc > 1 && argv[1][0] != '-' && !known)
+    {
+        std::fprintf(stderr, "meshres: error: unknown command '%s' (the commands are %s)\nRun with --help for more information.\n",
+                     argv[1], names.c_str());
+        return static_cast<int>(CLI::ExitCodes::ExtrasError);
     }
     try
     {
