@@ -3,13 +3,19 @@
 // the JSON summaries carry the documented keys.
 
 #include "core/io/mesh_io.h"
+#include "core/metrics/hausdorff.h"
 #include "tests/mesh_compare.h"
 #include "tests/cli_run.h"
 #include "tests/test_data.h"
 
+#include <nlohmann/json.hpp>
+
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <set>
 #include <sys/wait.h>
 #include <fstream>
 #include <sstream>
@@ -23,6 +29,52 @@ using Result = meshres::test::CliRun;
 using meshres::test::slurp;
 Result run(const std::string& args, const fs::path& dir) { return meshres::test::cli(args, dir); }
 void write(const fs::path& p, const std::string& s) { meshres::test::spit(p, s); }
+
+// What stats --json should say about `m`, computed here from the triangles
+// alone (not by core/metrics), and compared key by key.
+void check_stats_json(const nlohmann::json& j, const meshres::IndexedMesh& m)
+{
+    std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+    double min_angle = 180;
+    for (const auto& t : m.triangles)
+        for (int i = 0; i < 3; ++i)
+        {
+            edges.insert(std::minmax(t[i], t[(i + 1) % 3]));
+            const Eigen::Vector3d p = m.positions[t[i]].cast<double>(), a = m.positions[t[(i + 1) % 3]].cast<double>(),
+                                  b = m.positions[t[(i + 2) % 3]].cast<double>();
+            const double c = (a - p).normalized().dot((b - p).normalized());
+            min_angle = std::min(min_angle, std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI);
+        }
+    std::vector<double> len;
+    for (const auto& [u, v] : edges)
+        len.push_back((m.positions[u].cast<double>() - m.positions[v].cast<double>()).norm());
+    std::sort(len.begin(), len.end());
+    const std::size_t n = len.size();
+    double mean = 0;
+    for (const double l : len)
+        mean += l / double(n);
+    // a quantile is somewhere between the two sorted values around it
+    auto within = [&](double got, double q) {
+        const double at = q * double(n - 1);
+        return got >= len[std::size_t(std::floor(at))] * (1 - 1e-6) && got <= len[std::size_t(std::ceil(at))] * (1 + 1e-6);
+    };
+    const auto [lo, hi] = meshres::position_bounds(m.positions);
+    CHECK(j["vertices"] == m.n_vertices());
+    CHECK(j["faces"] == m.n_faces());
+    CHECK(j["edges"] == n);
+    CHECK(j["euler"] == std::int64_t(m.n_vertices()) - std::int64_t(n) + std::int64_t(m.n_faces()));
+    CHECK(within(j["resolution"], 0.5));
+    CHECK(within(j["q1"], 0.25));
+    CHECK(within(j["q3"], 0.75));
+    CHECK(j["spread"].get<double>() == doctest::Approx(j["q3"].get<double>() - j["q1"].get<double>()).epsilon(1e-9));
+    CHECK(j["iqr_over_median"].get<double>() ==
+          doctest::Approx(j["spread"].get<double>() / j["resolution"].get<double>()).epsilon(1e-9));
+    CHECK(j["min_edge"].get<double>() == doctest::Approx(len.front()).epsilon(1e-6));
+    CHECK(j["max_edge"].get<double>() == doctest::Approx(len.back()).epsilon(1e-6));
+    CHECK(j["mean_edge"].get<double>() == doctest::Approx(mean).epsilon(1e-6));
+    CHECK(j["min_angle_deg"].get<double>() == doctest::Approx(min_angle).epsilon(1e-5));
+    CHECK(j["bbox_diagonal"].get<double>() == doctest::Approx((hi - lo).cast<double>().norm()).epsilon(1e-6));
+}
 
 const char* kTetraOff = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n";
 
@@ -137,6 +189,55 @@ TEST_SUITE("cli")
         CHECK(slurp(d / "n.ply") == slurp(d / "n2.ply"));
     }
 
+    TEST_CASE("stats and hierarchy --json values agree with the meshes they describe")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_json_values");
+        const fs::path sample = meshres::test::samples_dir() / "fandisk.off";
+        REQUIRE(fs::exists(sample));
+        const meshres::IndexedMesh input = meshres::read_mesh(sample);
+        const Result self = run("stats " + sample.string() + " --json --ref " + sample.string(), d);
+        REQUIRE(self.code == 0);
+        const nlohmann::json s = nlohmann::json::parse(self.out);
+        check_stats_json(s, input);
+        // fandisk is one closed sphere-like surface
+        CHECK(s["boundary_loops"] == 0);
+        CHECK(s["components"] == 1);
+        CHECK(s["genus"] == 0);
+        CHECK(s["hausdorff"].get<double>() <= 1e-12);
+
+        REQUIRE(run("hierarchy " + sample.string() + " --out-dir " + (d / "h").string() + " --levels 3 -q", d).code == 0);
+        const nlohmann::json all = nlohmann::json::parse(slurp(d / "h" / "hierarchy.json"));
+        REQUIRE(all["levels"].size() == 3);
+        const nlohmann::json& l0 = all["levels"][0];
+        CHECK(l0["resolution_target"].get<double>() ==
+              doctest::Approx(2 * s["resolution"].get<double>()).epsilon(1e-9)); // the default L0 is 2x
+        for (int k = 0; k < 3; ++k)
+        {
+            CAPTURE(k);
+            const fs::path ply = d / "h" / ("level_" + std::to_string(k) + ".ply");
+            const nlohmann::json j = nlohmann::json::parse(slurp(d / "h" / ("level_" + std::to_string(k) + ".json")));
+            CHECK(j == all["levels"][k]);
+            CHECK(j["level"] == k);
+            const meshres::IndexedMesh level = meshres::read_mesh(ply);
+            check_stats_json(j, level);
+            // the paper's §4 schedule: L0 and LD double, C_k = 4^k C_0, each
+            // level within its bound of the input, as measured on the file
+            const double scale = std::ldexp(1.0, k);
+            CHECK(j["resolution_target"].get<double>() ==
+                  doctest::Approx(scale * l0["resolution_target"].get<double>()).epsilon(1e-12));
+            CHECK(j["spread_target"].get<double>() ==
+                  doctest::Approx(j["resolution_target"].get<double>() / 2).epsilon(1e-12));
+            CHECK(j["max_shape_change"].get<double>() ==
+                  doctest::Approx(scale * scale * l0["max_shape_change"].get<double>()).epsilon(1e-12));
+            CHECK(j["shape_change_bound"].get<double>() <= j["max_shape_change"].get<double>());
+            CHECK(j["hausdorff_to_input"].get<double>() <= j["max_shape_change"].get<double>());
+            const meshres::HausdorffResult hd = meshres::hausdorff(level, input);
+            CHECK(j["hausdorff_to_input"].get<double>() == doctest::Approx(hd.distance).epsilon(1e-6));
+            if (k > 0)
+                CHECK(j["resolution"].get<double>() > all["levels"][k - 1]["resolution"].get<double>());
+        }
+    }
+
     TEST_CASE("sample generates every kind and bad arguments are refused")
     {
         const fs::path d = meshres::test::scratch_dir("cli_sample");
@@ -203,12 +304,12 @@ TEST_SUITE("cli")
         // splits and collapses only: fewer records, a smaller stream
         REQUIRE(run("build " + sample.string() + " -o " + (d / "r1.mrs").string() + " --levels 3 --rounds 1 -q", d)
                     .code == 0);
-        CHECK(fs::file_size(d / "r1.mrs") < fs::file_size(mrs));
+        CHECK(fs::file_size(d / "r1.mrs") < 0.97 * fs::file_size(mrs)); // measured 0.938
         // flips and relaxation at the coarse levels too: more records to undo
         REQUIRE(run("build " + sample.string() + " -o " + (d / "c5.mrs").string() + " --levels 3 --coarse-rounds 5 -q",
                     d)
                     .code == 0);
-        CHECK(fs::file_size(d / "c5.mrs") > fs::file_size(mrs));
+        CHECK(fs::file_size(d / "c5.mrs") > 1.02 * fs::file_size(mrs)); // measured 1.052
         // tile by tile: another order of the same records, the same input at the end
         REQUIRE(run("build " + sample.string() + " -o " + (d / "t.mrs").string() + " --levels 3 --tile-vertices 64 -q",
                     d)
@@ -218,14 +319,14 @@ TEST_SUITE("cli")
         REQUIRE(run("build " + sample.string() + " -o " + (d / "e.mrs").string() + " --levels 3 --placement endpoint -q",
                     d)
                     .code == 0);
-        CHECK(fs::file_size(d / "e.mrs") < fs::file_size(mrs));
+        CHECK(fs::file_size(d / "e.mrs") < 0.8 * fs::file_size(mrs)); // measured 0.684
         CHECK(run("info " + (d / "e.mrs").string() + " --json", d).out.find("\"split_modes\": true") != std::string::npos);
         CHECK(run("info " + mrs + " --json", d).out.find("\"split_modes\": false") != std::string::npos);
         // hybrid: mostly half-edge collapses, also smaller
         REQUIRE(run("build " + sample.string() + " -o " + (d / "h.mrs").string() + " --levels 3 --placement hybrid -q",
                     d)
                     .code == 0);
-        CHECK(fs::file_size(d / "h.mrs") < fs::file_size(mrs));
+        CHECK(fs::file_size(d / "h.mrs") < 0.85 * fs::file_size(mrs)); // measured 0.753
         CHECK(run("info " + (d / "h.mrs").string() + " --json", d).out.find("\"split_modes\": true") != std::string::npos);
         // quantized: kept vertices by equation 4 inverted (the default) or,
         // --fast-replay, by the mirror image: a larger stream, the same states
@@ -235,7 +336,7 @@ TEST_SUITE("cli")
                         " --levels 3 --quantize 14 --fast-replay -q",
                     d)
                     .code == 0);
-        CHECK(fs::file_size(d / "q.mrs") < fs::file_size(d / "f.mrs"));
+        CHECK(fs::file_size(d / "q.mrs") < 0.93 * fs::file_size(d / "f.mrs")); // measured 0.861
         CHECK(run("info " + (d / "q.mrs").string() + " --json", d).out.find("\"kept_prediction\": \"equation4\"") !=
               std::string::npos);
         CHECK(run("info " + (d / "f.mrs").string() + " --json", d).out.find("\"kept_prediction\": \"mirror\"") !=
