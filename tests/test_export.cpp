@@ -14,10 +14,12 @@
 #include "tests/cli_run.h"
 #include "tests/test_data.h"
 
+#include <Eigen/Geometry>
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
@@ -165,6 +167,51 @@ std::string replaced(std::string s, const std::string& from, const std::string& 
     return s;
 }
 
+std::uint32_t u32_at(const std::string& s, std::size_t at)
+{
+    std::uint32_t v = 0;
+    std::memcpy(&v, s.data() + at, 4);
+    return v;
+}
+
+/// The JSON chunk of a GLB file.
+nlohmann::json glb_json(const std::string& glb) { return nlohmann::json::parse(glb.substr(20, u32_at(glb, 12))); }
+
+/// The NORMAL attribute of the first primitive of mesh `mesh` of a GLB
+/// file, read here from the accessor (float, or normalized int16 as
+/// KHR_mesh_quantization stores it), independently of core/io.
+std::vector<Eigen::Vector3f> glb_normals(const std::string& glb, std::size_t mesh = 0)
+{
+    const nlohmann::json j = glb_json(glb);
+    const std::size_t bin = 20 + u32_at(glb, 12) + 8;
+    REQUIRE(glb.size() >= bin);
+    const auto& prim = j["meshes"][mesh]["primitives"][0];
+    REQUIRE(prim["attributes"].contains("NORMAL"));
+    const auto& acc = j["accessors"][prim["attributes"]["NORMAL"].get<std::size_t>()];
+    const auto& view = j["bufferViews"][acc["bufferView"].get<std::size_t>()];
+    const int type = acc["componentType"];
+    REQUIRE((type == 5126 || (type == 5122 && acc.value("normalized", false))));
+    const std::size_t element = type == 5126 ? 12 : 6, stride = view.value("byteStride", element);
+    const std::size_t start = bin + view.value("byteOffset", std::size_t(0)) + acc.value("byteOffset", std::size_t(0));
+    const std::size_t count = acc["count"];
+    REQUIRE(start + (count ? (count - 1) * stride + element : 0) <= glb.size());
+    std::vector<Eigen::Vector3f> out(count);
+    for (std::size_t i = 0; i < count; ++i)
+        for (int k = 0; k < 3; ++k)
+        {
+            const char* at = glb.data() + start + i * stride;
+            if (type == 5126)
+                std::memcpy(&out[i][k], at + 4 * k, 4);
+            else
+            {
+                std::int16_t q;
+                std::memcpy(&q, at + 2 * k, 2);
+                out[i][k] = std::max(float(q) / 32767.0f, -1.0f);
+            }
+        }
+    return out;
+}
+
 IndexedMesh read_glb_bytes(const std::string& bytes)
 {
     return read_mesh_from_memory(bytes, MeshFormat::glb, "test.glb");
@@ -218,6 +265,62 @@ TEST_SUITE("export")
                 CHECK(cov[k].get<double>() <= cov[k - 1].get<double>());
         }
         CHECK(j["scenes"][0]["nodes"] == nlohmann::json::array({0}));
+        // MSFT_screencoverage (lod_export.h): below value k, level k+1's
+        // median edge spans at most 4 pixels of a 1080-pixel viewport, the
+        // object's diagonal spanning that fraction of it; the last value is
+        // the coarsest diagonal at one pixel.
+        const IndexedMesh finest = level_mesh(0);
+        const auto [lo, hi] = position_bounds(finest.positions);
+        const double diagonal = (hi - lo).cast<double>().norm();
+        for (std::size_t k = 0; k + 1 < 3; ++k) {
+            CAPTURE(k);
+            const double next = j["meshes"][k + 1]["extras"]["resolution"];
+            const double pixels = next / diagonal * cov[k].get<double>() * 1080;
+            if (cov[k].get<double>() < 1 && (k == 0 || cov[k] < cov[k - 1]))
+                CHECK(pixels == doctest::Approx(4).epsilon(1e-6));
+            else
+                CHECK(pixels <= 4 * (1 + 1e-6));
+        }
+        CHECK(cov[2].get<double>() == doctest::Approx(std::min(1.0 / 1080, cov[1].get<double>())).epsilon(1e-12));
+    }
+
+    TEST_CASE("exported normals are the level's area-weighted normals, unit and agreeing with the winding")
+    {
+        const fs::path plain = export_to("normals", "--format glb");
+        const fs::path quant = export_to("normals_q", "--quantize --format glb");
+        for (unsigned k = 0; k < 3; ++k) {
+            CAPTURE(k);
+            const IndexedMesh level = level_mesh(k);
+            const std::string name = "level_" + std::to_string(k) + ".glb";
+            const std::vector<Eigen::Vector3f> got = glb_normals(slurp(plain / name)), expect = area_weighted_normals(level);
+            REQUIRE(got.size() == level.n_vertices());
+            CHECK(got == expect); // float32, stored exactly
+            // independently of vertex_normals: each normal points along the
+            // sum of its faces' cross products (the outward side of a
+            // counter-clockwise winding) and is unit
+            std::vector<Eigen::Vector3d> sum(level.n_vertices(), Eigen::Vector3d::Zero());
+            for (const auto& t : level.triangles) {
+                const Eigen::Vector3d a = level.positions[t[0]].cast<double>(), b = level.positions[t[1]].cast<double>(),
+                                      c = level.positions[t[2]].cast<double>();
+                for (const auto v : t)
+                    sum[v] += (b - a).cross(c - a);
+            }
+            double worst_angle = 0, worst_length = 0;
+            for (std::size_t v = 0; v < got.size(); ++v) {
+                worst_length = std::max(worst_length, std::abs(double(got[v].norm()) - 1));
+                const Eigen::Vector3d n = got[v].cast<double>(); // atan2: acos is ill-conditioned near 0
+                worst_angle = std::max(worst_angle, std::atan2(n.cross(sum[v]).norm(), n.dot(sum[v])) * 180 / M_PI);
+            }
+            CHECK(worst_length < 1e-6);
+            CHECK(worst_angle < 1e-3); // degrees
+            // KHR_mesh_quantization: normalized int16, within 1/32767 per component
+            const std::vector<Eigen::Vector3f> q = glb_normals(slurp(quant / name));
+            REQUIRE(q.size() == expect.size());
+            double worst_q = 0;
+            for (std::size_t v = 0; v < q.size(); ++v)
+                worst_q = std::max(worst_q, double((q[v] - expect[v]).cwiseAbs().maxCoeff()));
+            CHECK(worst_q <= 0.5 / 32767 + 1e-7);
+        }
     }
 
     TEST_CASE("--levels picks levels; bad options fail before writing anything")
@@ -322,6 +425,12 @@ TEST_SUITE("export")
             CAPTURE(level.first); // CAPTURE is a lambda: clang 14 cannot capture a binding
             CHECK(m.n_vertices() == c.vertices);
             CHECK(m.n_faces() == c.faces);
+            // and to the level's surface, within one 14-bit step (Draco's decoder, not ours)
+            const IndexedMesh built = level_mesh(k);
+            const double step = draco_quantization_step(built, 14);
+            const HausdorffResult h = hausdorff(built, m);
+            CHECK(h.distance <= step);
+            CHECK(h.distance > 0); // quantized: not the float positions
         }
     }
 
