@@ -82,6 +82,40 @@ IndexedMesh fan(int n, double (*radius_of)(int))
     return m;
 }
 
+// The same vertices at the same grid positions, and as many faces.
+bool same(const ReplayMesh& a, const ReplayMesh& b)
+{
+    if (a.next_id() != b.next_id() || a.mesh().faces_size() != b.mesh().faces_size())
+        return false;
+    for (std::uint32_t v = 0; v < a.next_id(); ++v)
+        if (a.position(Vertex(v)).q != b.position(Vertex(v)).q || a.position(Vertex(v)).p != b.position(Vertex(v)).p)
+            return false;
+    return true;
+}
+
+std::string varint(std::uint64_t v)
+{
+    std::string s;
+    put_varint(s, v);
+    return s;
+}
+
+// Opens `sections` (holding `count` records) on `reader` and applies the
+// first record; the reason it is refused, or "" when it applies. A refused
+// record must leave the mesh as it was.
+std::string refusal(ReplayMesh reader, const std::vector<std::string>& sections, std::uint32_t count = 1)
+{
+    const ReplayMesh before = reader;
+    RecordDecoder dec;
+    std::string why;
+    if (!dec.open(sections, count, reader.quantization(), reader.coding(), why))
+        return why;
+    if (dec.apply(reader, nullptr, why))
+        return "";
+    CHECK(same(reader, before));
+    return why;
+}
+
 } // namespace
 
 TEST_SUITE("stream")
@@ -361,6 +395,118 @@ TEST_SUITE("stream")
         }
     }
 
+    TEST_CASE("each record rule of the reader refuses a crafted record by name, and the mesh stays as it was")
+    {
+        // FORMAT.md "Reader rules": with checksums made valid, only these
+        // checks stand between crafted fields and the mesh. Each case
+        // changes one field of a record that applies.
+        const IndexedMesh hex = fan(6, [](int i) { return i == 0 ? 0.5 : i == 3 ? 0.6 : 1.0; });
+        auto split = [&](SplitPrediction prediction) {
+            ReplayMesh w = quantized_replay_mesh(hex, 14, prediction);
+            RecordEncoder enc;
+            enc.split(w, Vertex(0), Vertex(1), Vertex(4), Eigen::Vector3f(0.0f, -0.3f, 0.01f),
+                      Eigen::Vector3f(0.0f, 0.3f, -0.01f));
+            return enc.take();
+        };
+        const auto mirrored = split(SplitPrediction::mirror), modes = split(SplitPrediction::per_split);
+        const ReplayMesh mirror_reader = replay_mesh(hex, 14), modes_reader = quantized_replay_mesh(hex, 14);
+        REQUIRE(refusal(mirror_reader, mirrored) == "");
+        REQUIRE(refusal(modes_reader, modes) == "");
+        const std::uint64_t n = 6; // the centre's ring
+        auto with = [](std::vector<std::string> s, unsigned section, std::string bytes) {
+            s[section] = std::move(bytes);
+            return s;
+        };
+        // wings (an interior split, its right wing by offset in the ring)
+        CHECK(refusal(mirror_reader, with(mirrored, kSecWingLeft, varint(n + 1))) == "vertex split: bad left wing");
+        CHECK(refusal(mirror_reader, with(with(mirrored, kSecWingLeft, varint(n)), kSecWingRight, varint(0))) ==
+              "vertex split: a boundary side on an interior vertex");
+        CHECK(refusal(mirror_reader, with(mirrored, kSecWingRight, varint(7))) == "vertex split: bad right wing");
+        CHECK(refusal(mirror_reader, with(mirrored, kSecWingRight, varint(1ull << 40))) == "vertex split: bad right wing");
+        // right wings by opposition (header flag bit 3): ranks among the other n - 1
+        {
+            auto opposition_mesh = [&] {
+                ReplayMesh m = quantized_replay_mesh(hex, 14, SplitPrediction::mirror);
+                RecordCoding c = m.coding();
+                c.right_wing_by_opposition = true;
+                IndexedMesh base = hex;
+                std::vector<GridPoint> grid;
+                for (Eigen::Vector3f& p : base.positions)
+                {
+                    grid.push_back(m.quantization().to_grid(p));
+                    p = m.quantization().snap(p);
+                }
+                m.reset(base, grid, m.quantization(), c);
+                return m;
+            };
+            ReplayMesh w = opposition_mesh();
+            REQUIRE(w.coding().right_wing_by_opposition);
+            RecordEncoder enc;
+            enc.split(w, Vertex(0), Vertex(1), Vertex(4), Eigen::Vector3f(0.0f, -0.3f, 0.01f),
+                      Eigen::Vector3f(0.0f, 0.3f, -0.01f));
+            const auto good = enc.take();
+            REQUIRE(refusal(opposition_mesh(), good) == "");
+            CHECK(refusal(opposition_mesh(), with(good, kSecWingRight, varint(n))) == "vertex split: bad right wing");
+            CHECK(refusal(opposition_mesh(), with(good, kSecWingRight, varint(n + 40))) ==
+                  "vertex split: bad right wing"); // past the one-pass ranks
+        }
+        // the kept-vertex mode byte of a stream with split modes (0..2)
+        {
+            std::vector<std::string> bad = modes;
+            REQUIRE(!bad[kSecKeptPos].empty());
+            bad[kSecKeptPos][0] = char(3);
+            CHECK(refusal(modes_reader, bad) == "vertex split: bad kept-vertex mode");
+        }
+        // fields cut short
+        CHECK(refusal(mirror_reader, with(mirrored, kSecWingLeft, "")) == "truncated or corrupt record fields");
+        CHECK(refusal(mirror_reader, with(mirrored, kSecNewPos, mirrored[kSecNewPos].substr(1))) ==
+              "truncated or corrupt record fields");
+        REQUIRE(!mirrored[kSecRawBits].empty());
+        CHECK(refusal(mirror_reader, with(mirrored, kSecRawBits, "")) == "truncated raw bits");
+        // the section table
+        CHECK(refusal(mirror_reader, std::vector<std::string>(mirrored.begin(), mirrored.end() - 1)) ==
+              "unexpected section count");
+        CHECK(refusal(mirror_reader, mirrored, 2) == "record count does not match the sections");
+        // ring indices of a collapse and a flip
+        for (const bool flip : {false, true})
+        {
+            CAPTURE(flip);
+            ReplayMesh w = replay_mesh(hex, 14);
+            RecordEncoder enc;
+            if (flip)
+                enc.flip(w, Vertex(0), Vertex(2));
+            else
+                enc.collapse(w, Vertex(2), Vertex(0));
+            const auto good = enc.take();
+            REQUIRE(refusal(mirror_reader, good) == "");
+            CHECK(refusal(mirror_reader, with(good, kSecRingOther, varint(n))) ==
+                  (flip ? "flip does not fit the mesh" : "collapse does not fit the mesh"));
+        }
+        // ranks: beyond the vertex numbers, and beyond any mesh. A move to
+        // where the vertex is has no residual bits, so the rank's raw bits
+        // are the only ones and the rank can be coded anew.
+        {
+            ReplayMesh w = replay_mesh(hex, 0); // lossless: ranks are vertex numbers
+            RecordEncoder enc;
+            enc.move(w, Vertex(6), hex.positions[6]);
+            const auto good = enc.take();
+            REQUIRE(refusal(replay_mesh(hex, 0), good) == "");
+            const IndexedMesh square = fan(4, [](int) { return 1.0; }); // 5 vertices
+            CHECK(refusal(replay_mesh(square, 0), good) == "a record names a vertex the mesh does not have");
+            auto ranked = [&](std::uint64_t rank) { // the record starting a run at `rank`
+                std::vector<std::string> r = good;
+                r[kSecTypes][0] = char(std::uint8_t(r[kSecTypes][0]) | kRunStart);
+                r[kSecCenters].clear();
+                BitWriter raw;
+                put_bucket(r[kSecCenters], raw, rank);
+                r[kSecRawBits] = raw.take();
+                return r;
+            };
+            REQUIRE(refusal(replay_mesh(hex, 0), ranked(6)) == "");
+            CHECK(refusal(replay_mesh(hex, 0), ranked(0xffffffffu)) == "bad vertex rank"); // no vertex can have it
+        }
+    }
+
     TEST_CASE("a bad record after a good one: the good one applies, and the bad one fails on its own turn")
     {
         // apply() reads the next record's fields ahead (to prefetch its
@@ -375,14 +521,6 @@ TEST_SUITE("stream")
         auto sections = enc.take();
         REQUIRE(sections[kSecTypes].size() == 2);
         sections[kSecTypes][1] = char(0x7e); // no such record type
-        auto same = [](const ReplayMesh& a, const ReplayMesh& b) {
-            if (a.next_id() != b.next_id() || a.mesh().faces_size() != b.mesh().faces_size())
-                return false;
-            for (std::uint32_t v = 0; v < a.next_id(); ++v)
-                if (a.position(Vertex(v)).q != b.position(Vertex(v)).q)
-                    return false;
-            return true;
-        };
         for (const bool skip_first : {false, true})
         {
             CAPTURE(skip_first);
