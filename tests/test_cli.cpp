@@ -160,6 +160,28 @@ TEST_SUITE("cli")
         const Result w = run("normalize " + (d / "tet.off").string() + " -o /nonexistent_dir/x.ply", d);
         CHECK(w.code != 0);
         CHECK(w.err.find("/nonexistent_dir") != std::string::npos);
+        // outputs of several files replace theirs together: a histogram that
+        // cannot be written leaves the mesh output as it was
+        const Result h = run("normalize " + (d / "tet.off").string() + " -o " + (d / "out.ply").string() +
+                                 " --histogram /nonexistent_dir/h.svg -q",
+                             d);
+        CHECK(h.code != 0);
+        CHECK(h.err.find("/nonexistent_dir/h.svg") != std::string::npos);
+        CHECK(slurp(d / "out.ply") == "precious");
+        // and hierarchy writes no level when a later file fails
+        const fs::path hd = d / "levels";
+        fs::create_directories(hd / "level_1.json");
+        const Result hr = run("hierarchy " + (meshres::test::samples_dir() / "fandisk.off").string() + " --out-dir " +
+                                  hd.string() + " --levels 2 -q",
+                              d);
+        CHECK(hr.code != 0);
+        CHECK(hr.err.find("level_1.json") != std::string::npos);
+        CHECK(!fs::exists(hd / "level_0.ply"));
+        CHECK(!fs::exists(hd / "hierarchy.json"));
+        std::size_t left = 0;
+        for ([[maybe_unused]] const auto& e : fs::directory_iterator(hd))
+            ++left;
+        CHECK(left == 1); // the directory in the way, no temporary
     }
 
     TEST_CASE("normalize and stats --json report the documented keys")

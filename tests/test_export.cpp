@@ -347,6 +347,21 @@ TEST_SUITE("export")
         }
     }
 
+    TEST_CASE("a file that cannot be written leaves every file of the export as it was")
+    {
+        const fs::path d = test::scratch_dir("export_together");
+        spit(d / "level_0.glb", "old level 0");
+        fs::create_directory(d / "lods.glb"); // the bundle, written last, cannot replace a directory
+        const Run r = cli("export " + fandisk_stream().string() + " --out-dir " + d.string() + " -q --format glb,drc", d);
+        CHECK(r.code != 0);
+        CHECK(r.err.find("lods.glb") != std::string::npos);
+        CHECK(slurp(d / "level_0.glb") == "old level 0");
+        for (const auto& entry : fs::directory_iterator(d)) {
+            const std::string f = entry.path().filename().string();
+            CHECK_MESSAGE((f == "stdout.txt" || f == "stderr.txt" || f == "level_0.glb" || f == "lods.glb"), f);
+        }
+    }
+
     TEST_CASE("--out-dir is created when missing, after the stream was read")
     {
         const fs::path e = test::scratch_dir("export_mkdir");

@@ -842,6 +842,71 @@ TEST_SUITE("io")
         fs::remove_all(dir);
     }
 
+    TEST_CASE("OutputFiles: several files replace theirs together, or none does")
+    {
+        const fs::path dir = test::scratch_dir("io_output_files");
+        auto names = [&] {
+            std::vector<std::string> out;
+            for (const auto& e : fs::directory_iterator(dir))
+                out.push_back(e.path().filename().string());
+            std::sort(out.begin(), out.end());
+            return out;
+        };
+        write_file_atomically(dir / "a.txt", "old a\n");
+        write_file_atomically(dir / "b.txt", "old b\n");
+        // nothing is replaced before commit(), and nothing at all when a later file fails
+        {
+            OutputFiles files;
+            CHECK(files.add(dir / "a.txt", "new a\n") == 6);
+            CHECK(read_bytes(dir / "a.txt") == "old a\n");
+            CHECK(names().size() == 3); // a.txt, b.txt and a's temporary
+            fs::create_directory(dir / "c.txt");
+            CHECK_THROWS_AS(files.add(dir / "c.txt", "c\n"), OutputError);
+        } // destroyed without commit
+        CHECK(read_bytes(dir / "a.txt") == "old a\n");
+        CHECK(names() == std::vector<std::string>{"a.txt", "b.txt", "c.txt"});
+        // a writer that throws
+        {
+            OutputFiles files;
+            files.add(dir / "a.txt", "new a\n");
+            CHECK_THROWS_AS(files.add(dir / "b.txt",
+                                      [](std::ostream& os) {
+                                          os << "partial";
+                                          throw std::runtime_error("writer failed");
+                                      }),
+                            std::runtime_error);
+        }
+        CHECK(read_bytes(dir / "a.txt") == "old a\n");
+        CHECK(read_bytes(dir / "b.txt") == "old b\n");
+        CHECK(names() == std::vector<std::string>{"a.txt", "b.txt", "c.txt"});
+        // the same destination twice, also through a symbolic link, is refused
+        {
+            OutputFiles files;
+            files.add(dir / "a.txt", "new a\n");
+            CHECK_THROWS_AS(files.add(dir / "." / "a.txt", "again\n"), OutputError);
+            fs::create_symlink(dir / "b.txt", dir / "link.txt");
+            files.add(dir / "b.txt", "new b\n");
+            try {
+                files.add(dir / "link.txt", "through the link\n");
+                FAIL("expected OutputError");
+            } catch (const OutputError& e) {
+                CHECK(contains(e.what(), "link.txt"));
+                CHECK(contains(e.what(), "an output of the same run"));
+            }
+            // commit() after a refused add: the files added before it
+            files.commit();
+        }
+        CHECK(read_bytes(dir / "a.txt") == "new a\n");
+        CHECK(read_bytes(dir / "b.txt") == "new b\n");
+        CHECK(names() == std::vector<std::string>{"a.txt", "b.txt", "c.txt", "link.txt"});
+        // a .gltf and its .bin: both or neither (the .bin is written first)
+        write_file_atomically(dir / "m.bin", "old bin\n");
+        fs::create_directory(dir / "m.gltf");
+        CHECK_THROWS_AS(write_mesh(dir / "m.gltf", unit_cube()), OutputError);
+        CHECK(read_bytes(dir / "m.bin") == "old bin\n");
+        fs::remove_all(dir);
+    }
+
     TEST_CASE("atomic write works with a bare file name (current directory)")
     {
         const fs::path dir = test::scratch_dir("io_atomic_cwd");

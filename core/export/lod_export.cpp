@@ -78,10 +78,9 @@ std::vector<ExportedFile> export_levels(const std::filesystem::path& dir, std::s
     g.quantize = options.quantize;
     g.draco_options = options.draco_options;
 
+    // Every file is written before any replaces its destination.
+    OutputFiles files;
     std::vector<ExportedFile> out;
-    auto record = [&](const std::filesystem::path& p, int level) {
-        out.push_back({p, level, std::filesystem::file_size(p)});
-    };
     for (const ExportLevel& l : levels) {
         const std::string stem = "level_" + std::to_string(l.level);
         for (const LevelFormat f : options.formats) {
@@ -89,18 +88,18 @@ std::vector<ExportedFile> export_levels(const std::filesystem::path& dir, std::s
             if (f == LevelFormat::drc) {
                 const auto normals =
                     options.normals ? area_weighted_normals(l.mesh) : std::vector<Eigen::Vector3f>{};
-                write_file_atomically(p, encode_draco(l.mesh, normals, options.draco_options).bytes);
+                out.push_back({p, int(l.level), files.add(p, encode_draco(l.mesh, normals, options.draco_options).bytes)});
             } else {
                 GltfDocument doc;
                 doc.meshes.push_back({&l.mesh, stem, level_extras(l)});
-                write_gltf(p, doc, g);
+                const std::vector<std::uint64_t> bytes = write_gltf(files, p, doc, g);
                 if (f == LevelFormat::gltf) {
                     std::filesystem::path bin = p;
                     bin.replace_extension(".bin");
-                    record(bin, int(l.level));
+                    out.push_back({bin, int(l.level), bytes.front()});
                 }
+                out.push_back({p, int(l.level), bytes.back()});
             }
-            record(p, int(l.level));
         }
     }
     if (options.bundle) {
@@ -110,9 +109,9 @@ std::vector<ExportedFile> export_levels(const std::filesystem::path& dir, std::s
             doc.meshes.push_back({&l.mesh, "level_" + std::to_string(l.level), level_extras(l)});
         doc.screen_coverage = screen_coverage(levels, bbox_diagonal(levels.front().mesh), options.coverage);
         const std::filesystem::path p = dir / "lods.glb";
-        write_gltf(p, doc, g);
-        record(p, -1);
+        out.push_back({p, -1, write_gltf(files, p, doc, g).back()});
     }
+    files.commit();
     return out;
 }
 

@@ -72,8 +72,9 @@ struct ExportedFile
 /// Writes, into the existing directory `dir`, level_<k>.{glb,gltf+bin,drc}
 /// for every level and format, then lods.glb holding every level (finest
 /// first, in the order given) with MSFT_lod on node 0 and each level's level,
-/// resolution, spread, vertices, faces and error in its mesh's extras. Every
-/// file is written atomically; files already written stay if a later one fails.
+/// resolution, spread, vertices, faces and error in its mesh's extras. The
+/// files replace their destinations together (OutputFiles): when one cannot
+/// be written, none is replaced.
 /// \throws InvalidArgument  no levels, levels not ordered finest first (strictly
 ///                          increasing `level`), empty meshes, or bad options.
 /// \throws OutputError      a file cannot be written.

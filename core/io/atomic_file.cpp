@@ -1,11 +1,13 @@
 // Copyright meshres developers. MIT licence.
-// write_file_atomically: mkstemp in the target directory, write through a
-// small fd-backed streambuf (so failures keep their errno), fsync, rename.
+// OutputFiles and write_file_atomically: mkstemp in the target directory,
+// write through a small fd-backed streambuf (so failures keep their errno),
+// fsync, and rename once every file of the set is written.
 
 #include "core/io/atomic_file.h"
 
 #include "core/error.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -29,6 +31,7 @@ class FdStreambuf : public std::streambuf
 public:
     explicit FdStreambuf(int fd) : fd_(fd), buffer_(1 << 16) { setp(buffer_.data(), buffer_.data() + buffer_.size()); }
     int error() const { return error_; }
+    std::uint64_t written() const { return written_; }
 
 protected:
     int_type overflow(int_type ch) override
@@ -74,6 +77,7 @@ private:
             }
             s += w;
             n -= static_cast<std::size_t>(w);
+            written_ += static_cast<std::uint64_t>(w);
         }
         return true;
     }
@@ -81,6 +85,7 @@ private:
     int fd_;
     std::vector<char> buffer_;
     int error_ = 0;
+    std::uint64_t written_ = 0;
 };
 
 /// The process umask, read without changing it (umask(2) cannot query
@@ -108,7 +113,13 @@ std::string describe(const std::filesystem::path& path) { return path.string(); 
 
 } // namespace
 
-void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write)
+OutputFiles::~OutputFiles()
+{
+    for (const Staged& f : staged_)
+        ::unlink(f.temp.c_str());
+}
+
+std::uint64_t OutputFiles::add(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write)
 {
     if (path.empty() || !path.has_filename())
         throw OutputError("cannot write '" + describe(path) + "': not a file name");
@@ -128,6 +139,13 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
         fail(path, "directory " + dir.string() + " is not accessible", errno);
     if (!S_ISDIR(dst.st_mode))
         fail(path, dir.string() + " is not a directory", 0);
+    std::error_code ec;
+    std::filesystem::path canonical = std::filesystem::weakly_canonical(target, ec);
+    if (ec)
+        canonical = target;
+    for (const Staged& f : staged_)
+        if (f.canonical == canonical)
+            fail(path, "it is also " + describe(f.path) + ", an output of the same run", 0);
 
     // Keep the permissions of a file being replaced; new files get the usual 0666 & ~umask.
     mode_t mode = 0666 & ~current_umask();
@@ -155,6 +173,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
         ::unlink(temp.c_str());
     };
     int err = 0;
+    std::uint64_t bytes = 0;
     try {
         FdStreambuf buf(fd);
         std::ostream os(&buf);
@@ -163,6 +182,7 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
         os.flush();
         if (!os)
             err = buf.error() ? buf.error() : EIO;
+        bytes = buf.written();
     } catch (...) {
         discard();
         throw;
@@ -181,17 +201,51 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
         ::unlink(temp.c_str());
         fail(path, "cannot close the temporary file", err);
     }
-    if (::rename(temp.c_str(), target.c_str()) != 0) {
-        err = errno;
-        ::unlink(temp.c_str());
-        fail(path, "cannot rename the temporary file into place", err);
+    staged_.push_back({path, target, std::move(canonical), std::move(temp)});
+    return bytes;
+}
+
+std::uint64_t OutputFiles::add(const std::filesystem::path& path, std::string_view contents)
+{
+    return add(path, [contents](std::ostream& os) { os.write(contents.data(), static_cast<std::streamsize>(contents.size())); });
+}
+
+void OutputFiles::commit()
+{
+    std::vector<Staged> staged = std::move(staged_);
+    staged_.clear();
+    for (std::size_t i = 0; i < staged.size(); ++i) {
+        if (::rename(staged[i].temp.c_str(), staged[i].target.c_str()) != 0) {
+            const int err = errno;
+            for (std::size_t j = i; j < staged.size(); ++j)
+                ::unlink(staged[j].temp.c_str());
+            fail(staged[i].path,
+                 "cannot rename the temporary file into place" +
+                     (i ? " (" + std::to_string(i) + " earlier file" + (i == 1 ? " was" : "s were") + " replaced)"
+                        : std::string()),
+                 err);
+        }
     }
-    // Make the rename itself durable; failure here does not undo the write.
-    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dfd >= 0) {
-        (void)::fsync(dfd);
-        ::close(dfd);
+    // Make the renames durable; failure here does not undo the writes.
+    std::vector<std::filesystem::path> synced;
+    for (const Staged& f : staged) {
+        const std::filesystem::path dir = f.target.has_parent_path() ? f.target.parent_path() : ".";
+        if (std::find(synced.begin(), synced.end(), dir) != synced.end())
+            continue;
+        synced.push_back(dir);
+        const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (dfd >= 0) {
+            (void)::fsync(dfd);
+            ::close(dfd);
+        }
     }
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write)
+{
+    OutputFiles files;
+    files.add(path, write);
+    files.commit();
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents)

@@ -6,12 +6,51 @@
 /// and renamed over the destination, so readers never see a half-written
 /// file and a failed write leaves the previous file untouched.
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace meshres {
+
+/// Files that replace their destinations together (a mesh and its
+/// histogram, a .gltf and its .bin, every file of an export). add() writes
+/// and flushes each one's temporary next to its destination, with the
+/// checks of write_file_atomically(); commit() renames them into place in
+/// the order added. A failure before commit(), or destruction without it,
+/// removes every temporary and leaves every destination as it was. POSIX
+/// has no rename of several files at once: only a rename failing inside
+/// commit() (the directory changed under the run) leaves the files before
+/// it replaced, and its message names how many.
+class OutputFiles
+{
+public:
+    OutputFiles() = default;
+    OutputFiles(const OutputFiles&) = delete;
+    OutputFiles& operator=(const OutputFiles&) = delete;
+    ~OutputFiles(); ///< removes the temporaries of an uncommitted set
+
+    /// Writes the temporary of `path`; returns the bytes written.
+    /// 	hrows OutputError as write_file_atomically(), or when `path` was
+    ///         added already (by name or through a link).
+    std::uint64_t add(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+    /// add() writing `contents` verbatim.
+    std::uint64_t add(const std::filesystem::path& path, std::string_view contents);
+    /// Renames every temporary into place. 	hrows OutputError when a rename fails.
+    void commit();
+
+private:
+    struct Staged
+    {
+        std::filesystem::path path, target; ///< as given; its destination (a link's target)
+        std::filesystem::path canonical;    ///< of target, to find the same file added twice
+        std::string temp;
+    };
+    std::vector<Staged> staged_;
+};
 
 /// Calls `write` with a binary output stream and atomically replaces `path`
 /// with what it wrote. The temporary file (`.NAME.tmpXXXXXX` next to `path`)

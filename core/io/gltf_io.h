@@ -104,12 +104,18 @@ struct GltfBytes
 GltfBytes encode_gltf(const GltfDocument& doc, const GltfExportOptions& options, const std::string& bin_uri = "");
 
 /// Writes `doc` to `path` (.glb, or .gltf with the .bin beside it named after
-/// it: level_0.gltf + level_0.bin). Both files are written atomically, the
-/// .bin first, so a .gltf never refers to a missing or partial .bin.
-/// `options.binary` is ignored: the extension decides.
+/// it: level_0.gltf + level_0.bin). The two files replace their
+/// destinations together (OutputFiles), the .bin first, so a .gltf never
+/// refers to a missing or partial .bin. `options.binary` is ignored: the
+/// extension decides.
 /// \throws InvalidArgument as encode_gltf, or an extension other than .glb/.gltf.
 /// \throws OutputError     a file cannot be written.
 void write_gltf(const std::filesystem::path& path, const GltfDocument& doc, GltfExportOptions options);
+
+/// write_gltf() into `files`: the file or files appear at files.commit().
+/// \returns the bytes of each file added (the .bin first).
+std::vector<std::uint64_t> write_gltf(OutputFiles& files, const std::filesystem::path& path, const GltfDocument& doc,
+                                      GltfExportOptions options);
 
 /// The grid step of `quantize` for `mesh`: max extent of its bounding box /
 /// 65534 (0 for a single point). Every coordinate read back is within half a

@@ -450,23 +450,28 @@ GltfBytes encode_gltf(const GltfDocument& doc, const GltfExportOptions& options,
     return out;
 }
 
-void write_gltf(const std::filesystem::path& path, const GltfDocument& doc, GltfExportOptions options)
+std::vector<std::uint64_t> write_gltf(OutputFiles& files, const std::filesystem::path& path, const GltfDocument& doc,
+                                      GltfExportOptions options)
 {
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext != ".glb" && ext != ".gltf")
         throw InvalidArgument("write_gltf: " + path.string() + ": expected a .glb or .gltf extension");
     options.binary = ext == ".glb";
-    if (options.binary) {
-        const GltfBytes bytes = encode_gltf(doc, options);
-        write_file_atomically(path, bytes.main);
-        return;
-    }
+    if (options.binary)
+        return {files.add(path, encode_gltf(doc, options).main)};
     std::filesystem::path bin_path = path;
     bin_path.replace_extension(".bin");
     const GltfBytes bytes = encode_gltf(doc, options, uri_escape(bin_path.filename().string()));
-    write_file_atomically(bin_path, bytes.bin); // first: the .gltf must never point at a missing .bin
-    write_file_atomically(path, bytes.main);
+    const std::uint64_t bin = files.add(bin_path, bytes.bin); // renamed first: a .gltf never points at a missing .bin
+    return {bin, files.add(path, bytes.main)};
+}
+
+void write_gltf(const std::filesystem::path& path, const GltfDocument& doc, GltfExportOptions options)
+{
+    OutputFiles files;
+    write_gltf(files, path, doc, std::move(options));
+    files.commit();
 }
 
 } // namespace meshres

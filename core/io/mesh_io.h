@@ -11,6 +11,7 @@
 /// own units; nothing is rescaled.
 
 #include "core/indexed_mesh.h"
+#include "core/io/atomic_file.h"
 #include "core/io/draco_io.h"
 
 #include <cstdint>
@@ -78,8 +79,8 @@ struct WriteOptions
 /// PLY (binary little endian, float32 x/y/z, uchar count + int indices),
 /// GLB or .gltf + .bin (one mesh, see `write_gltf`) or Draco .drc (lossy:
 /// positions quantized to `options.draco.position_bits`).
-/// The write is atomic (see `write_file_atomically`): on failure an existing
-/// file at `path` is left untouched and no temporary file remains.
+/// The write is atomic (see `OutputFiles`): on failure an existing file at
+/// `path` (and a .gltf's .bin) is left untouched and no temporary file remains.
 /// \throws InvalidArgument  unknown extension (named in the message), an index
 ///                          >= n_vertices(), a non-finite position, no
 ///                          triangles (glTF, Draco), bad Draco options, or
@@ -88,6 +89,13 @@ struct WriteOptions
 /// \throws OutputError      the file cannot be created or written (the message
 ///                          names the path and the system's reason).
 void write_mesh(const std::filesystem::path& path, const IndexedMesh& mesh, const WriteOptions& options = {});
+
+/// write_mesh() into `files` (OutputFiles, core/io/atomic_file.h): the file,
+/// or a .gltf and its .bin, replace their destinations at files.commit(),
+/// together with the set's other files.
+/// \throws as write_mesh().
+void write_mesh(OutputFiles& files, const std::filesystem::path& path, const IndexedMesh& mesh,
+                const WriteOptions& options = {});
 
 /// Merges vertices whose positions are exactly equal (bitwise, except that
 /// -0 and +0 are equal) and rewrites the triangles. Deterministic: surviving

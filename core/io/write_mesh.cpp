@@ -1,6 +1,6 @@
 // Copyright meshres developers. MIT licence.
 // OBJ / OFF / PLY writers. The mesh is validated first so that a bad mesh
-// never replaces an existing file; output goes through write_file_atomically.
+// never replaces an existing file; output goes through OutputFiles.
 
 #include "core/error.h"
 #include "core/geometry/vertex_normals.h"
@@ -175,6 +175,14 @@ void write_ply(std::ostream& os, const IndexedMesh& mesh, bool ascii)
 
 void write_mesh(const std::filesystem::path& path, const IndexedMesh& mesh, const WriteOptions& options)
 {
+    OutputFiles files;
+    write_mesh(files, path, mesh, options);
+    files.commit();
+}
+
+void write_mesh(OutputFiles& files, const std::filesystem::path& path, const IndexedMesh& mesh,
+                const WriteOptions& options)
+{
     const auto format = format_from_extension(path);
     if (!format || !is_writable(*format)) {
         const std::string ext = path.extension().string();
@@ -184,16 +192,16 @@ void write_mesh(const std::filesystem::path& path, const IndexedMesh& mesh, cons
     switch (*format) {
     case MeshFormat::obj:
         validate(mesh, std::numeric_limits<std::uint32_t>::max(), "OBJ");
-        write_file_atomically(path, [&](std::ostream& os) { write_obj(os, mesh); });
+        files.add(path, [&](std::ostream& os) { write_obj(os, mesh); });
         break;
     case MeshFormat::off:
         validate(mesh, std::numeric_limits<std::uint32_t>::max(), "OFF");
-        write_file_atomically(path, [&](std::ostream& os) { write_off(os, mesh); });
+        files.add(path, [&](std::ostream& os) { write_off(os, mesh); });
         break;
     case MeshFormat::ply:
         // `property list uchar int`: indices are signed 32-bit.
         validate(mesh, std::uint64_t{std::numeric_limits<std::int32_t>::max()} + 1, "PLY");
-        write_file_atomically(path, [&](std::ostream& os) { write_ply(os, mesh, options.ply_ascii); });
+        files.add(path, [&](std::ostream& os) { write_ply(os, mesh, options.ply_ascii); });
         break;
     case MeshFormat::gltf:
     case MeshFormat::glb: {
@@ -204,13 +212,13 @@ void write_mesh(const std::filesystem::path& path, const IndexedMesh& mesh, cons
         o.draco_options = options.draco;
         GltfDocument doc;
         doc.meshes.push_back({&mesh, path.stem().string(), {}});
-        write_gltf(path, doc, o);
+        write_gltf(files, path, doc, o);
         break;
     }
     case MeshFormat::drc: {
         validate(mesh, std::numeric_limits<std::int32_t>::max(), "Draco");
         const auto normals = options.normals ? area_weighted_normals(mesh) : std::vector<Eigen::Vector3f>{};
-        write_file_atomically(path, encode_draco(mesh, normals, options.draco).bytes);
+        files.add(path, encode_draco(mesh, normals, options.draco).bytes);
         break;
     }
     case MeshFormat::stl: break;

@@ -44,6 +44,7 @@ int run_hierarchy(const HierarchyArgs& a)
     a.rounds.apply(o);
     const Hierarchy h = build_hierarchy(input, o);
 
+    OutputFiles files; // every level's files and the summary replace theirs together
     nlohmann::ordered_json summary;
     summary["input"] = a.input;
     summary["levels"] = nlohmann::ordered_json::array();
@@ -52,13 +53,13 @@ int run_hierarchy(const HierarchyArgs& a)
         const HierarchyLevel& l = h.levels[k];
         const IndexedMesh mesh = extract_level(h, k);
         const std::string base = (std::filesystem::path(a.out_dir) / ("level_" + std::to_string(k))).string();
-        write_mesh(base + ".ply", mesh);
+        write_mesh(files, base + ".ply", mesh);
         HistogramSvgOptions hs;
         hs.title = "level " + std::to_string(k);
         hs.l_min = l.resolution_target - 0.5 * l.spread_target;
         hs.l0 = l.resolution_target;
         hs.l_max = l.resolution_target + 0.5 * l.spread_target;
-        write_text(base + ".svg", histogram_svg(edge_lengths(mesh), hs));
+        files.add(base + ".svg", histogram_svg(edge_lengths(mesh), hs));
         nlohmann::ordered_json j = mesh_stats_json(mesh);
         j["level"] = k;
         j["resolution_target"] = l.resolution_target;
@@ -66,7 +67,7 @@ int run_hierarchy(const HierarchyArgs& a)
         j["max_shape_change"] = l.max_shape_change;
         j["shape_change_bound"] = l.bound;
         j["hausdorff_to_input"] = l.hausdorff;
-        write_text(base + ".json", j.dump(2) + "\n");
+        files.add(base + ".json", j.dump(2) + "\n");
         summary["levels"].push_back(j);
         if (!a.json)
             std::printf("level %zu: %zu faces, resolution %.6g (target %.6g), iqr/median %.3f, hausdorff %.6g "
@@ -74,7 +75,8 @@ int run_hierarchy(const HierarchyArgs& a)
                         k, l.faces, l.edges.median, l.resolution_target, l.edges.relative_spread(), l.hausdorff,
                         l.max_shape_change, base.c_str());
     }
-    write_text((std::filesystem::path(a.out_dir) / "hierarchy.json").string(), summary.dump(2) + "\n");
+    files.add(std::filesystem::path(a.out_dir) / "hierarchy.json", summary.dump(2) + "\n");
+    files.commit();
     if (a.json)
         std::printf("%s\n", summary.dump(2).c_str());
     return 0;

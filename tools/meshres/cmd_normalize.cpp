@@ -46,7 +46,8 @@ int run_normalize(const NormalizeArgs& a)
     const NormalizeReport r = normalize(mesh, opt);
     progress.finish();
     const IndexedMesh out = mesh.to_indexed();
-    write_mesh(a.output, out);
+    OutputFiles files; // the mesh and its histogram replace their files together
+    write_mesh(files, a.output, out);
     const EdgeLengthStats after = edge_length_stats(out);
     if (!a.histogram.empty())
     {
@@ -55,8 +56,9 @@ int run_normalize(const NormalizeArgs& a)
         h.l_min = opt.resolution - 0.5 * opt.spread;
         h.l0 = opt.resolution;
         h.l_max = opt.resolution + 0.5 * opt.spread;
-        write_text(a.histogram, histogram_svg(edge_lengths(out), h));
+        files.add(a.histogram, histogram_svg(edge_lengths(out), h));
     }
+    files.commit();
 
     nlohmann::ordered_json j;
     j["input"] = a.input;
