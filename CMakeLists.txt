@@ -74,6 +74,9 @@ add_library(meshres_core
 target_include_directories(meshres_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(meshres_core PUBLIC cxx_std_20)
 target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE draco::draco nlohmann_json::nlohmann_json meshres_warnings)
+# normalize() promises the same output on every platform: no contraction
+# into FMA (aarch64 compilers fuse a·b + c by default; x86-64 needs -mfma).
+target_compile_options(meshres_core PRIVATE -ffp-contract=off)
 get_target_property(MESHRES_TINYGLTF_INCLUDE TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(meshres_core SYSTEM PRIVATE ${MESHRES_TINYGLTF_INCLUDE})
 # tiny_gltf.h is third-party code: keep our warning flags off its implementation.

@@ -181,7 +181,9 @@ public:
     /// searches when the caller walked kept's ring already.
     /// \pre to_left, to_right leave kept; at least one is valid.
     /// \throws InvalidArgument, before any change, when a valid one does not
-    ///         leave kept.
+    ///         leave kept; on a corrupt mesh (the wings bound no fan of kept,
+    ///         found while re-pointing halfedges), after some changed.
+    /// \throws std::length_error when the arrays would exceed 2^32 − 1 elements.
     Vertex vertex_split(Vertex kept, Halfedge to_left, Halfedge to_right, const Eigen::Vector3f& position,
                         Vertex reuse = Vertex());
 
@@ -261,7 +263,8 @@ private:
 ///      by at most two faces with opposite orientation, every vertex's faces
 ///      form one fan, no face repeats a vertex.
 /// \throws InvalidArgument naming the first violation (out-of-range index,
-///         non-manifold edge or vertex, inconsistent orientation).
+///         a face repeating a vertex, non-manifold edge or vertex,
+///         inconsistent orientation, more elements than 32-bit handles hold).
 /// Deterministic: handles follow the input order (edges by sorted vertex pair).
 SurfaceMesh build_surface_mesh(const IndexedMesh& mesh);
 

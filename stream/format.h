@@ -30,7 +30,7 @@ inline constexpr std::uint16_t kInputLevel = 0xffff;
 /// File header flags.
 enum : std::uint16_t
 {
-    kFlagQuantized = 1, ///< positions on a grid of 2^bits steps over the bounding box
+    kFlagQuantized = 1, ///< positions on a grid of 2^bits points over the bounding box
     kFlagSplitModes = 2, ///< every vertex split carries a KeptVertex mode (hierarchies of half-edge collapses)
     kFlagKeptByEquation4 = 4, ///< quantized: a mirrored split's kept vertex is predicted by inverting equation 4
     kFlagRightWingOpposite = 8, ///< a mirrored split's right wing is ranked by distance from the left one's opposite

@@ -160,7 +160,8 @@ std::size_t Decoder::feed(const void* data, std::size_t size)
             break;
         consumed_ += b.header_size + b.stored_size;
         ++applied;
-        if (blocks_.back().ends_level && blocks_.back().level == stop_level_)
+        // kInputLevel decodes all: a crafted block of that level inside the stream does not stop it.
+        if (stop_level_ != kInputLevel && blocks_.back().ends_level && blocks_.back().level == stop_level_)
             stopped_ = true;
     }
     if (complete() && error_.empty() && consumed_ < buffer_.size())
@@ -218,9 +219,9 @@ bool Decoder::decode_block(const std::uint8_t* bh, const detail::BlockHeader& b)
                 records_applied_ += i;
                 return error_ = where + "record " + std::to_string(i) + ": " + why, false;
             }
+        records_applied_ += b.items; // applied, whatever follows
         if (!dec.consumed_exactly())
             return error_ = where + "trailing bytes after the records", partial_block_ = b.items > 0, false;
-        records_applied_ += b.items;
     }
     if (!detail::counts_match(info, mesh_, why))
         return error_ = where + why, partial_block_ = !info.base && b.items > 0, false;

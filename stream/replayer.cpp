@@ -252,14 +252,9 @@ bool Replayer::step_to(std::uint64_t record)
     while (position_ < record && position_ < available_)
         if (!advance(std::min(record, available_)))
             return false;
-    if (position_ < record)
-    {
-        if (error_.empty())
-            error_ = "record " + std::to_string(record) + " is beyond the " + std::to_string(available_) +
-                     " records present";
-        return false;
-    }
-    return true;
+    // Beyond the records present: the stream is no worse for the asking, so
+    // error() keeps saying only why they end there (if they end early).
+    return position_ >= record;
 }
 
 double Replayer::resolution() const

@@ -55,9 +55,15 @@ public:
     double resolution() const;
 
     /// Moves to state `record`, forwards or backwards. \returns false when a
-    /// record on the way does not fit the mesh or a block does not decode:
-    /// the state is then the last good one before it, and error() says why.
+    /// record on the way does not fit the mesh or a block does not decode
+    /// (the state is then the last good one before it, and error() says
+    /// why), or when `record` is beyond records_available() (the state is
+    /// then the last one present; error() is unchanged).
     bool step_to(std::uint64_t record);
+
+    /// The seeks return the state they reach (position()). Each \throws
+    /// InputError when a record or block on the way does not decode (only
+    /// in a damaged or crafted stream; error() then says why).
 
     /// The state after the block that ends level k (the coarsest level is
     /// the base, kInputLevel the input). \throws InvalidArgument if no intact
@@ -66,6 +72,7 @@ public:
     /// The state whose measured resolution is closest to `length`, at record
     /// granularity: block headers bracket it, then a binary search over the
     /// records between two block boundaries measures the real mesh.
+    /// \pre length > 0 (the CLI checks it).
     std::uint64_t seek_resolution(double length);
     /// The first state with at least n vertices, or, when none has, the
     /// first with the most.

@@ -16,8 +16,8 @@
 ///    (the sets below), so every order that keeps each such pair in log
 ///    order reaches the same mesh. Records get the earliest "wave" after
 ///    every record they conflict with; inside a wave all commute, and the
-///    writer sorts them by vertex number so that the numbers are small
-///    deltas.
+///    writer sorts them by record type, then by their first vertex's rank
+///    (VertexCells), so that the ranks are small deltas.
 /// Read and changed sets, in the builder's vertex handles: a vertex split of
 /// k with wings l and r reads k, l and r (its neighbours' positions feed the
 /// prediction, but the writer codes against whatever they are when the split

@@ -36,11 +36,14 @@ enum class KeptPrediction : std::uint8_t
 
 struct WriteOptions
 {
-    std::uint32_t records_per_block = 4096; ///< a block also ends at every level boundary
-    int zstd_level = 19;
+    /// Records per block, at least 1 (the reader's granularity for prefixes
+    /// and seeks); a block also ends at every level boundary.
+    std::uint32_t records_per_block = 4096;
+    int zstd_level = 19; ///< of every section's frame, 1..22 (the bytes depend on it, the reader does not)
     bool down_to_input = true; ///< false: stop at level 0 (the input is not reproduced)
     /// 0: lossless float32 positions. 8..30: positions on a grid of 2^bits
-    /// steps over the bounding box; the reader then produces grid positions.
+    /// points (2^bits − 1 steps) over the bounding box's largest extent; the
+    /// reader then produces grid positions.
     int quantize_bits = 0;
     /// 0: records in waves over the whole mesh (the smallest stream). N > 0:
     /// tile by tile, about N vertices each, for faster replay of large meshes
@@ -68,8 +71,11 @@ struct WriteOptions
 
 /// Encodes a hierarchy: the coarsest level as the base, then refinement
 /// records through every level back to the input. Deterministic.
-/// \throws InvalidArgument if the hierarchy's log does not replay, or on
-///         quantize_bits outside {0} ∪ [8, 30].
+/// \throws InvalidArgument if the hierarchy has no level or its log does not
+///         replay, on quantize_bits outside {0} ∪ [8, 30], cell_bits outside
+///         [−1, 5], records_per_block of 0 or zstd_level outside [1, 22], or
+///         when the stream would exceed the format's limits (2^32 − 1
+///         records, a block of 256 MiB).
 std::string encode(const Hierarchy& hierarchy, const WriteOptions& options = {});
 
 /// encode(), written atomically. \throws InvalidArgument, OutputError.
@@ -83,7 +89,14 @@ struct BlockInfo
     std::uint16_t level = 0;            ///< kInputLevel for the input itself
     std::uint32_t records = 0, vertices = 0, faces = 0;
     std::uint64_t first_record = 0;     ///< records of the stream before this block
-    float resolution = 0, error = 0;
+    /// The median edge length after the block: measured on every edge at a
+    /// level's end (ends_level), else the median of a sample of at most
+    /// 8,192 edges.
+    float resolution = 0;
+    /// A bound on the distance to the input after the block: the level's
+    /// (inside a span, the coarser level's), plus the grid's rounding in a
+    /// quantized stream.
+    float error = 0;
 };
 
 /// What the file header says.
@@ -132,6 +145,7 @@ public:
     std::uint32_t level_count() const { return info_.levels; }
     std::uint32_t block_count() const { return info_.blocks; }
     std::uint64_t record_count() const { return info_.records; }
+    /// Records applied to mesh(), also those of a block that then ended in an error.
     std::uint64_t records_applied() const { return records_applied_; }
     bool stopped() const { return stopped_ || !error_.empty(); } ///< target reached or error
     bool complete() const { return header_read_ && blocks_.size() == info_.blocks; }

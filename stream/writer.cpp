@@ -91,6 +91,10 @@ public:
             throw InvalidArgument("stream: quantization bits must be between " +
                                   std::to_string(kMinQuantizationBits) + " and " +
                                   std::to_string(kMaxQuantizationBits));
+        if (opt_.records_per_block < 1)
+            throw InvalidArgument("stream: records_per_block must be at least 1");
+        if (opt_.zstd_level < 1 || opt_.zstd_level > 22)
+            throw InvalidArgument("stream: zstd_level must be between 1 and 22");
         if (opt_.cell_bits < -1 || opt_.cell_bits > int(detail::VertexCells::kMaxBits))
             throw InvalidArgument("stream: cell_bits must be between -1 and " +
                                   std::to_string(detail::VertexCells::kMaxBits));

@@ -10,6 +10,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstring>
 
 using namespace meshres;
@@ -123,6 +124,24 @@ TEST_SUITE("hierarchy")
             CHECK(std::string(e.what()).find("level 0: the normalizer stopped at its operation cap") !=
                   std::string::npos);
         }
+    }
+
+    TEST_CASE("invalid hierarchy options are refused before any level")
+    {
+        const IndexedMesh sphere = bumpy_sphere(8);
+        const HierarchyOptions good = relative_hierarchy_options(sphere, 0.001, 2);
+        HierarchyOptions o = good;
+        for (const double growth : {0.0, -4.0, std::nan(""), double(INFINITY)})
+        {
+            o.shape_change_growth = growth;
+            CHECK_THROWS_AS(build_hierarchy(sphere, o), InvalidArgument);
+        }
+        o = good;
+        o.max_levels = 0;
+        CHECK_THROWS_AS(build_hierarchy(sphere, o), InvalidArgument);
+        o = good;
+        o.normalize.relax_budget = 2; // a level's own options, as normalize() checks them
+        CHECK_THROWS_AS(build_hierarchy(sphere, o), InvalidArgument);
     }
 
     TEST_CASE("coarse levels take their own rounds; level 0 does not depend on them")

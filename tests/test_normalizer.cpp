@@ -129,6 +129,18 @@ TEST_SUITE("normalizer")
             o.collapse.hybrid_min_angle_deg = angle;
             CHECK_THROWS_AS(normalize(m, o), InvalidArgument);
         }
+        o.collapse.hybrid_min_angle_deg = 20;
+        for (const double budget : {-0.1, 1.5, std::nan("")}) // above 1 the bound C_MAX would not hold
+        {
+            o.relax_budget = budget;
+            CHECK_THROWS_AS(normalize(m, o), InvalidArgument);
+        }
+        o.relax_budget = 1;
+        for (const double tolerance : {-0.01, std::nan(""), double(INFINITY)})
+        {
+            o.order_tolerance = tolerance;
+            CHECK_THROWS_AS(normalize(m, o), InvalidArgument);
+        }
     }
 
     TEST_CASE("paper §3 / Figure 10: a 20x20-per-face cube reduces to <= 26 vertices and stays a cube")

@@ -121,5 +121,10 @@ TEST_SUITE("oplog")
         gen::CubeOptions co;
         SurfaceMesh other = build_surface_mesh(gen::make_cube(co));
         CHECK_THROWS_AS(log.apply(other, 0, log.size()), InvalidArgument);
+        // a range outside the log is refused, not clamped
+        SurfaceMesh fresh = build_surface_mesh(sphere);
+        CHECK_THROWS_AS(log.apply(fresh, 0, log.size() + 1), InvalidArgument);
+        CHECK_THROWS_AS(log.revert(m, 1, 0), InvalidArgument);
+        CHECK(fresh.n_faces() == sphere.n_faces()); // nothing applied
     }
 }

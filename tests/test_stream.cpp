@@ -764,6 +764,11 @@ TEST_SUITE("stream")
                 REQUIRE(walker.step_to(b)); // and forwards again
                 CHECK(test::canonical(walker.extract()) == state_b);
             }
+            // Past the end: false at the last state, and the stream is still whole.
+            CHECK_FALSE(walker.step_to(n + 5));
+            CHECK(walker.position() == n);
+            CHECK(walker.complete());
+            CHECK(walker.error().empty());
             // Every level, visited in a scrambled order, is the level.
             std::vector<std::size_t> order{2, 0, 3, 1, 0, 2};
             std::size_t visited = 0;

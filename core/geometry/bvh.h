@@ -43,7 +43,7 @@ struct BvhNode
 /// Build parameters for TriangleBvh.
 struct BvhOptions
 {
-    /// Maximum triangles per leaf (>= 1). Small leaves mean more nodes
+    /// Maximum triangles per leaf (1..255). Small leaves mean more nodes
     /// (32 bytes each) but fewer triangle tests per visited leaf.
     unsigned leaf_size = 4;
     /// SAH bins per split (2..64); 16 is the usual quality/speed balance.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace meshres {
@@ -28,11 +29,15 @@ Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& opti
 {
     if (!(options.resolution > 0) || !(options.spread > 0) || !(options.max_shape_change >= 0))
         throw InvalidArgument("hierarchy: resolution and spread must be positive, max shape change >= 0");
+    if (!(options.shape_change_growth > 0) || !std::isfinite(options.shape_change_growth))
+        throw InvalidArgument("hierarchy: shape_change_growth must be positive and finite");
+    if (options.max_levels < 1)
+        throw InvalidArgument("hierarchy: max_levels must be at least 1");
     Hierarchy h;
     h.input = input;
     SurfaceMesh mesh = build_surface_mesh(input);
     NormalizeState state;
-    for (unsigned k = 0; k < std::max(1u, options.max_levels); ++k)
+    for (unsigned k = 0; k < options.max_levels; ++k)
     {
         const double scale = std::ldexp(1.0, int(k));
         NormalizeOptions o = options.normalize;
@@ -52,9 +57,10 @@ Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& opti
         if (r.operation_cap_reached)
         {
             const double before = k == 0 ? edge_length_stats(input).median : h.levels.back().edges.median;
-            throw InvalidArgument("level " + std::to_string(k) + ": the normalizer stopped at its operation cap: " +
-                                  "the target resolution " + std::to_string(o.resolution) +
-                                  " is too far below the mesh's (median edge " + std::to_string(before) + ")");
+            char why[160];
+            std::snprintf(why, sizeof why, "the target resolution %g is too far below the mesh's (median edge %g)",
+                          o.resolution, before);
+            throw InvalidArgument("level " + std::to_string(k) + ": the normalizer stopped at its operation cap: " + why);
         }
 
         HierarchyLevel level;

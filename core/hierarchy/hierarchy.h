@@ -30,7 +30,8 @@ struct HierarchyOptions
     /// parts cannot coarsen and the median stops doubling: measured on a
     /// 72k-triangle bumpy sphere, ratios 1.75, 1.55, 1.49 with ×2 against
     /// 2.005, 1.997, 2.021 with ×4 (tools/bench/bench_hierarchy).
-    double shape_change_growth = 4.0;
+    double shape_change_growth = 4.0; ///< > 0
+    /// Levels to build, at most (>= 1); fewer when a level is too small to go on (min_faces).
     unsigned max_levels = 8;
     /// Stop after a level with fewer faces than this, or that could not
     /// coarsen its predecessor (no collapse applied): it is too small to go on.
@@ -71,9 +72,11 @@ struct Hierarchy
 HierarchyOptions relative_hierarchy_options(const IndexedMesh& input, double diagonal_fraction, unsigned levels);
 
 /// Builds the levels. \pre input as for build_surface_mesh.
-/// \throws InvalidArgument on non-positive L0 or LD, negative C_0, or when a
-///        level stops at the normalizer's operation cap (a target far below
-///        the mesh's resolution, NormalizeOptions::max_operations).
+/// \throws InvalidArgument on non-positive L0 or LD, negative C_0, a
+///        shape_change_growth not positive and finite, max_levels of 0, as
+///        normalize() on a level's options (e.g. a target more than
+///        kMaxRefinement times below the mesh's resolution), or when a level
+///        stops at the normalizer's operation cap (NormalizeOptions::max_operations).
 Hierarchy build_hierarchy(const IndexedMesh& input, const HierarchyOptions& options);
 
 /// Level k's mesh, replayed from the input: bit-identical to the level built.

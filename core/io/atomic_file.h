@@ -34,12 +34,12 @@ public:
     ~OutputFiles(); ///< removes the temporaries of an uncommitted set
 
     /// Writes the temporary of `path`; returns the bytes written.
-    /// 	hrows OutputError as write_file_atomically(), or when `path` was
+    /// \throws OutputError as write_file_atomically(), or when `path` was
     ///         added already (by name or through a link).
     std::uint64_t add(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
     /// add() writing `contents` verbatim.
     std::uint64_t add(const std::filesystem::path& path, std::string_view contents);
-    /// Renames every temporary into place. 	hrows OutputError when a rename fails.
+    /// Renames every temporary into place. \throws OutputError when a rename fails.
     void commit();
 
 private:

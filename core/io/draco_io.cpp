@@ -320,6 +320,8 @@ DracoDecoded decode_draco(std::string_view bytes, const std::string& name, int p
             const draco::AttributeValueIndex avi = nrm->mapped_index(draco::PointIndex(i));
             if (avi.value() >= nrm->size() || !nrm->ConvertValue<float, 3>(avi, v.data()))
                 throw InputError(name, "cannot read Draco normal " + std::to_string(i));
+            if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+                throw InputError(name, "Draco normal " + std::to_string(i) + " is not finite");
             out.normals[i] = Eigen::Vector3f(v[0], v[1], v[2]);
         }
     }

@@ -66,7 +66,7 @@ DracoEncoded encode_draco_int16(std::span<const std::array<std::int16_t, 3>> pos
 /// \throws InvalidArgument for bits outside 1..30.
 double draco_quantization_step(const IndexedMesh& mesh, int bits);
 
-/// A decoded Draco mesh. `normals` is empty when the payload has none.
+/// A decoded Draco mesh. `normals` is empty when none was read (decode_draco).
 struct DracoDecoded
 {
     IndexedMesh mesh;
@@ -75,9 +75,12 @@ struct DracoDecoded
 
 /// Decodes a Draco mesh. `position_unique_id` selects the position attribute
 /// by unique id (as KHR_draco_mesh_compression does); -1 takes the first
-/// POSITION attribute. `name` appears in error messages.
-/// The result has at least one triangle, every index in range and finite
-/// positions.
+/// POSITION attribute. `normal_unique_id` likewise selects the normals; -1
+/// takes the first NORMAL attribute, but only when the positions are the
+/// first too (a glTF primitive names both, so one that names no normals
+/// gets none). `name` appears in error messages.
+/// The result has at least one triangle, every index in range, and finite
+/// positions and normals.
 /// \throws InputError  not a Draco mesh (garbage, a point cloud, truncated,
 ///                     an unsupported version), no such position attribute,
 ///                     fewer than 3 components, indices out of range,

@@ -40,14 +40,16 @@ namespace meshres {
 /// are ignored. External buffers are resolved against `base_dir`; when it is
 /// empty only embedded (GLB or data:) buffers are allowed. External files are
 /// subject to `options.max_file_bytes`, and the merged result may use at most
-/// 64 times the input's bytes (at least 256 MiB), so instancing cannot blow
-/// memory up.
+/// 64 times the input's bytes, external buffers included (at least 256 MiB),
+/// so instancing cannot blow memory up. Points and lines primitives are
+/// skipped (a mesh file may carry wireframes); the error for a file with no
+/// triangles names the first one skipped.
 /// \throws InputError naming `name` for anything unsupported or malformed:
-///         a bad GLB header or chunk, invalid JSON or glTF, points or lines
-///         primitives, missing POSITION, sparse accessors, accessors or
-///         buffer views out of bounds, out-of-range indices, missing external
-///         files, a node graph that is not a tree, non-finite transforms or
-///         coordinates, or no triangles at all.
+///         a bad GLB header or chunk, invalid JSON or glTF, missing POSITION,
+///         sparse accessors, accessors or buffer views out of bounds,
+///         out-of-range indices, missing external files, a node graph that
+///         is not a tree, non-finite transforms or coordinates, an unknown
+///         primitive mode, or no triangles at all.
 IndexedMesh read_gltf(std::string_view data, bool binary, const std::string& name,
                       const std::filesystem::path& base_dir, const ReadOptions& options = {});
 

@@ -678,7 +678,9 @@ IndexedMesh read_gltf(std::string_view data, bool binary, const std::string& nam
             msg += " (external files cannot be resolved for input given in memory)";
         throw InputError(name, "invalid glTF: " + msg);
     }
-    const std::uint64_t budget = std::max<std::uint64_t>(std::uint64_t{256} << 20, 64 * std::uint64_t(data.size()));
+    // The input's bytes include its external buffers: a .gltf + .bin gets the budget its .glb would.
+    const std::uint64_t budget =
+        std::max<std::uint64_t>(std::uint64_t{256} << 20, 64 * (std::uint64_t(data.size()) + ctx.read_bytes));
     return SceneReader(model, name, budget).run();
 }
 

@@ -67,8 +67,9 @@ struct WriteOptions
     bool ply_ascii = false;
     /// glTF/GLB and .drc: add area-weighted per-vertex normals.
     bool normals = true;
-    /// glTF/GLB: KHR_draco_mesh_compression / KHR_mesh_quantization (see GltfExportOptions).
+    /// glTF/GLB: KHR_draco_mesh_compression (see GltfExportOptions).
     bool gltf_draco = false;
+    /// glTF/GLB: KHR_mesh_quantization, int16 positions and normals (see GltfExportOptions).
     bool gltf_quantize = false;
     /// .drc and Draco-compressed glTF: quantization and compression level.
     DracoOptions draco;

@@ -51,11 +51,11 @@ struct FlipOptions
 
 /// Counts faces of `result` whose orientation disagrees with `reference`.
 ///
-/// For every non-degenerate face of `result`, the closest point of
+/// For every face of `result` with nonzero area, the closest point of
 /// `reference` to its centroid is found (BVH); the face is *flipped* when
 /// its normal makes more than `options.max_angle_deg` with the normal of the
-/// reference face holding that point. Faces whose closest reference face is
-/// degenerate are not counted. Where the closest point lies on an edge or
+/// reference face holding that point. Faces whose closest reference face has
+/// zero area are not counted (an exact zero: not QualityOptions' threshold). Where the closest point lies on an edge or
 /// vertex shared by several reference faces (e.g. on a sharp crease) one of
 /// them is used, so faces near creases sharper than max_angle_deg can be
 /// misjudged; with the default 90° only creases sharper than 90° matter.

@@ -173,7 +173,8 @@ private:
     }
 
     // (Re)queues e for the operation its length calls for. A collapse
-    // candidate is queued dirty, with the lower bound W·max(b) of its key.
+    // candidate is queued dirty, keyed by an estimate (below), not a lower
+    // bound: the order is lazy, and drain_queue() measures at the top.
     void update_edge(std::uint32_t e)
     {
         const double l = m_.edge_length(Edge(e));
@@ -558,6 +559,11 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
         throw InvalidArgument("spread (LD) must be positive and finite");
     if (!(options.max_shape_change >= 0))
         throw InvalidArgument("max shape change (C_MAX) must be >= 0");
+    // Above 1, relaxation moves could take a face's bound past C_MAX.
+    if (!(options.relax_budget >= 0 && options.relax_budget <= 1))
+        throw InvalidArgument("relax_budget must be within [0, 1]");
+    if (!(options.order_tolerance >= 0) || !std::isfinite(options.order_tolerance))
+        throw InvalidArgument("order_tolerance must be non-negative and finite");
     // A triangle's smallest angle is at most 60 degrees.
     if (!(options.collapse.hybrid_min_angle_deg >= 0 && options.collapse.hybrid_min_angle_deg <= 60))
         throw InvalidArgument("hybrid placement's angle must be within [0, 60] degrees");

@@ -22,8 +22,8 @@ namespace meshres {
 /// normal of the input face it descends from. Indexed by face handle.
 struct NormalizeState
 {
-    std::vector<float> face_bound;
-    std::vector<Eigen::Vector3f> reference_normal;
+    std::vector<float> face_bound;                 ///< a length, in mesh units
+    std::vector<Eigen::Vector3f> reference_normal; ///< unit
 };
 
 /// Parameters of `normalize`. All lengths are in the mesh's units.
@@ -45,7 +45,7 @@ struct NormalizeOptions
     /// isotropic remeshing), every move under the same C_MAX bound.
     bool relax = true;
     /// Relaxation moves may raise a face's bound only up to this fraction of
-    /// C_MAX. Bounds add up along chains of moves (each takes the max over
+    /// C_MAX, in [0, 1] (so that the bound C_MAX holds). Bounds add up along chains of moves (each takes the max over
     /// its fan plus its own change), far faster than the true distance does,
     /// so unlimited relaxation can leave little budget for collapses in later
     /// rounds or levels. Measured: 0.5 helps hierarchies slightly but costs
@@ -61,8 +61,9 @@ struct NormalizeOptions
     /// best-first). Measured on a 300k-triangle sphere: 0.01 halves the run
     /// time (762k -> 280k measurements) with iqr/median 0.177 against 0.171.
     double order_tolerance = 0.01;
-    /// Hard cap on applied operations; 0 = no global cap, and each round's
-    /// queue drain stops after 8 × (its starting edges) + 1024 operations.
+    /// Hard cap on applied operations (0 = none). Whatever it is, each
+    /// round's queue drain also stops after 8 × (its starting edges) + 1024
+    /// operations.
     /// Reached only by pathological input; the report says so.
     std::size_t max_operations = 0;
     MeshOpObserver* observer = nullptr;
@@ -99,11 +100,16 @@ inline constexpr double kMaxRefinement = 16;
 /// Normalizes `mesh` in place.
 /// \pre mesh is a valid SurfaceMesh (see build_surface_mesh).
 /// \throws InvalidArgument if resolution or spread is not positive and finite,
-///         max_shape_change is negative or NaN,
+///         max_shape_change is negative or NaN, relax_budget is outside
+///         [0, 1], order_tolerance is negative or not finite,
 ///         collapse.hybrid_min_angle_deg is outside [0, 60], or resolution is
-///         more than kMaxRefinement times below the mesh's median edge length.
+///         more than kMaxRefinement times below the mesh's median edge length
+///         (estimated from a sample of about 4,096 edges).
 /// The result is deterministic: the same mesh and options give the same
-/// output, bit for bit, on any platform with IEEE double arithmetic.
+/// output, bit for bit, on any platform with IEEE double arithmetic, built
+/// without FMA contraction (the library is, -ffp-contract=off) and with a
+/// libm whose exp and cos round alike (they are not correctly rounded
+/// everywhere).
 ///
 /// Accumulated shape change (§2.5) is kept per face as a rigorous bound b(f)
 /// on the distance between f and the input, in both directions: a collapse

@@ -43,7 +43,8 @@ enum class CollapsePlacement
     midpoint,
     /// A half-edge collapse: the vertex stays at one endpoint, the one of the
     /// two that bounds the shape change lower; equation (4) when neither is
-    /// allowed because a new edge would be too long. Not the paper's: it
+    /// allowed and at least one was refused because a new edge would be
+    /// too long. Not the paper's: it
     /// lets a progressive stream code most positions once, as progressive mesh
     /// coders do, because coarser levels then mostly keep finer positions.
     endpoint,
@@ -64,8 +65,9 @@ struct CollapseRules
     /// A collapse is refused when any face of the new star turns its normal by
     /// more than this angle (degrees) from the same face before the collapse.
     double max_normal_change_deg = 45.0;
-    /// A collapse is refused when any new face has an area below this
-    /// fraction of the squared longest edge of the star (zero-area guard).
+    /// A collapse is refused when twice the area of a new face (the norm of
+    /// its cross product) is below this fraction of the squared longest
+    /// edge of the star (zero-area guard).
     double min_relative_area = 1e-10;
     /// Refine equation (4)'s point along the projection direction to the
     /// height that minimises the shape-change bound (interior collapses;

@@ -52,11 +52,28 @@ Halfedge require_halfedge(const SurfaceMesh& m, Vertex from, Vertex to, std::siz
     return h;
 }
 
+// A move's vertex: one the mesh has.
+Vertex require_vertex(const SurfaceMesh& m, Vertex v, std::size_t i)
+{
+    if (!v.is_valid() || v.idx >= m.vertices_size() || m.is_deleted(v))
+        throw InvalidArgument("op log record " + std::to_string(i) + " does not fit the mesh: no vertex " +
+                              std::to_string(v.idx));
+    return v;
+}
+
+void require_range(std::size_t first, std::size_t last, std::size_t size)
+{
+    if (first > last || last > size)
+        throw InvalidArgument("op log: records [" + std::to_string(first) + ", " + std::to_string(last) +
+                              ") are not in a log of " + std::to_string(size));
+}
+
 } // namespace
 
 void OpLog::apply(SurfaceMesh& m, std::size_t first, std::size_t last) const
 {
-    for (std::size_t i = first; i < last && i < records_.size(); ++i)
+    require_range(first, last, records_.size());
+    for (std::size_t i = first; i < last; ++i)
     {
         const OpRecord& r = records_[i];
         switch (r.kind)
@@ -89,7 +106,7 @@ void OpLog::apply(SurfaceMesh& m, std::size_t first, std::size_t last) const
             break;
         }
         case OpKind::move:
-            m.set_position(r.v, r.p[1]);
+            m.set_position(require_vertex(m, r.v, i), r.p[1]);
             break;
         }
     }
@@ -97,7 +114,8 @@ void OpLog::apply(SurfaceMesh& m, std::size_t first, std::size_t last) const
 
 void OpLog::revert(SurfaceMesh& m, std::size_t first, std::size_t last) const
 {
-    for (std::size_t i = std::min(last, records_.size()); i-- > first;)
+    require_range(first, last, records_.size());
+    for (std::size_t i = last; i-- > first;)
     {
         const OpRecord& r = records_[i];
         switch (r.kind)
@@ -125,7 +143,7 @@ void OpLog::revert(SurfaceMesh& m, std::size_t first, std::size_t last) const
             break;
         }
         case OpKind::move:
-            m.set_position(r.v, r.p[0]);
+            m.set_position(require_vertex(m, r.v, i), r.p[0]);
             break;
         }
     }

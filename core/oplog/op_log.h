@@ -34,8 +34,8 @@ enum class OpKind : std::uint8_t
 struct OpRecord
 {
     OpKind kind;
-    Vertex v, a, b, c, d;
-    Eigen::Vector3f p[3];
+    Vertex v, a, b, c, d;      ///< as OpKind says for each kind (unused ones invalid)
+    Eigen::Vector3f p[3];      ///< positions in mesh units, as OpKind says (unused ones zero)
 };
 
 /// Records the normalizer's operations (attach as NormalizeOptions::observer).
@@ -52,12 +52,13 @@ public:
 
     /// Replays records [first, last) on `mesh`, which must be in the state
     /// right before record `first` (e.g. `build_surface_mesh(input)` for 0).
-    /// \throws InvalidArgument if a record does not fit the mesh.
+    /// \throws InvalidArgument if a record does not fit the mesh (checked
+    ///         before it changes anything), or first > last or last > size().
     void apply(SurfaceMesh& mesh, std::size_t first, std::size_t last) const;
 
     /// Undoes records [first, last) in reverse order on `mesh`, which must be
     /// in the state right after record `last - 1`.
-    /// \throws InvalidArgument if a record does not fit the mesh.
+    /// \throws InvalidArgument as apply().
     void revert(SurfaceMesh& mesh, std::size_t first, std::size_t last) const;
 
 private:

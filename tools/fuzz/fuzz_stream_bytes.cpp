@@ -7,8 +7,9 @@
 // masks, the zstd frames (with and without the format's dictionaries), the
 // base and the records. The Decoder (fed in two pieces, cut where the first
 // byte says) and the Replayer (forwards to the end, back to the base) must
-// end on a valid mesh or report an error; a crash, a sanitizer report,
-// another exception or an invalid mesh is a bug.
+// end on a valid mesh or report an error, and agree on whether the stream
+// is whole and intact; a crash, a sanitizer report, another exception, an
+// invalid mesh or a disagreement is a bug.
 //
 // Seed it with real streams behind one byte, e.g. of generated meshes:
 //   for o in "" "--quantize 14" "--quantize 10 --placement endpoint"; do
@@ -60,6 +61,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::size_t cut = std::size_t(data[0]) * (size - 1) / 255; // where the Decoder's first piece ends
     std::string s(reinterpret_cast<const char*>(data + 1), size - 1);
     rechecksum(s);
+    // The two readers must also agree on whether the stream is whole and
+    // intact, and then on its finest state's counts.
+    bool decoder_clean = false, replayer_clean = false;
+    std::size_t decoder_counts[2] = {0, 0};
     try
     {
         Decoder d;
@@ -67,16 +72,29 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (cut < s.size())
             d.feed(s.data() + cut, s.size() - cut);
         fuzz::require_valid(d);
+        decoder_clean = d.complete() && d.error().empty();
+        if (decoder_clean)
+            decoder_counts[0] = d.mesh().n_vertices(), decoder_counts[1] = d.mesh().n_faces();
     }
     catch (const InputError&)
     {
     }
     try
     {
-        fuzz::replay_there_and_back(s);
+        Replayer r(s, "fuzz");
+        const bool reached = r.step_to(r.records_available());
+        fuzz::require_valid(r.mesh());
+        replayer_clean = reached && r.complete() && r.error().empty();
+        if (replayer_clean &&
+            (r.mesh().n_vertices() != decoder_counts[0] || r.mesh().n_faces() != decoder_counts[1]))
+            std::abort(); // the readers reached different finest states
+        r.step_to(0);
+        fuzz::require_valid(r.mesh());
     }
     catch (const InputError&)
     {
     }
+    if (decoder_clean != replayer_clean)
+        std::abort(); // one reader accepted what the other refused
     return 0;
 }
