@@ -141,6 +141,49 @@ TEST_SUITE("normalizer")
             o.order_tolerance = tolerance;
             CHECK_THROWS_AS(normalize(m, o), InvalidArgument);
         }
+        o.order_tolerance = 0.01;
+        o.spread = 2 * o.resolution; // L_MIN = 0: nothing could collapse
+        CHECK_THROWS_AS(normalize(m, o), InvalidArgument);
+    }
+
+    TEST_CASE("splits count their float32 rounding: far from the origin the bound still holds")
+    {
+        // A tilted 6x6 grid at georeferenced coordinates (UTM-like, near
+        // 4e6), refined with C_MAX = 0: only splits. Their midpoints are
+        // rounded to float32 (steps of 0.25-0.5 there), which the bound must
+        // count; it reported 0 against a measured distance of 0.086 before.
+        for (const double y0 : {0.0, 1e3, 4.1e6})
+        {
+            CAPTURE(y0);
+            IndexedMesh grid;
+            const int n = 6;
+            for (int j = 0; j <= n; ++j)
+                for (int i = 0; i <= n; ++i)
+                {
+                    const double x = 10.0 * i + 0.37 * j, y = 10.0 * j;
+                    grid.positions.push_back(Eigen::Vector3f(float(5.1e5 + x), float(y0 + y), float(3 * x + 2 * y)));
+                }
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i)
+                {
+                    const std::uint32_t a = std::uint32_t(j * (n + 1) + i), b = a + 1, c = a + n + 1, d = c + 1;
+                    grid.triangles.push_back({a, b, d});
+                    grid.triangles.push_back({a, d, c});
+                }
+            NormalizeOptions o;
+            o.resolution = 4;
+            o.spread = 2;
+            o.max_shape_change = 0;
+            o.rounds = 1;
+            o.relax = false;
+            const Run r = run(grid, o);
+            REQUIRE(r.report.splits > 1000);
+            const double measured = hausdorff(r.out, grid).distance;
+            MESSAGE("y0 " << y0 << ": " << r.report.splits << " splits, bound " << r.report.max_accumulated_shape_change
+                          << ", measured " << measured);
+            CHECK(measured <= r.report.max_accumulated_shape_change);
+            CHECK(r.report.max_accumulated_shape_change <= 1e-6 * (y0 + 5.2e5)); // roundings, not more
+        }
     }
 
     TEST_CASE("paper §3 / Figure 10: a 20x20-per-face cube reduces to <= 26 vertices and stays a cube")

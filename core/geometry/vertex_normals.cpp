@@ -3,6 +3,8 @@
 
 #include "core/error.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <string>
 

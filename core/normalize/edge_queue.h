@@ -18,7 +18,10 @@ namespace meshres {
 
 struct EdgeKey
 {
-    float primary;    ///< W·C (the paper's ordering); float keeps an entry at 12 bytes
+    /// W·C (the paper's ordering); float keeps an entry at 12 bytes. With LD
+    /// below about L0/10, W of an edge far from L0 underflows to 0 here, and
+    /// such edges are ordered by index, not by C (README).
+    float primary;
     float secondary;  ///< W alone: among equal W·C, the length furthest from L0 first
     std::uint32_t edge;
 

@@ -30,7 +30,7 @@ struct NormalizeState
 struct NormalizeOptions
 {
     double resolution = 0;       ///< L0, the target median edge length; > 0
-    double spread = 0;           ///< LD: edges in [L0 − LD/2, L0 + LD/2] are left alone; > 0
+    double spread = 0;           ///< LD: edges in [L0 − LD/2, L0 + LD/2] are left alone; in (0, 2 L0)
     double max_shape_change = 0; ///< C_MAX: bound on the two-sided Hausdorff distance to the input; >= 0
     CollapseRules collapse;      ///< placement and geometric limits of collapses
     /// Refuse collapses that create an edge longer than L_MAX (an addition to
@@ -88,7 +88,7 @@ struct NormalizeReport
     /// Refusals by reason, indexed by CollapseRefusal (0 = over C_MAX).
     std::size_t refused_by_reason[6] = {0, 0, 0, 0, 0, 0};
     double max_accumulated_shape_change = 0; ///< bound on the distance to the input (the first one when
-                                             ///< a state is carried), <= C_MAX
+                                             ///< a state is carried), <= C_MAX but for split roundings
     bool operation_cap_reached = false;
     double seconds = 0;
 };
@@ -100,6 +100,7 @@ inline constexpr double kMaxRefinement = 16;
 /// Normalizes `mesh` in place.
 /// \pre mesh is a valid SurfaceMesh (see build_surface_mesh).
 /// \throws InvalidArgument if resolution or spread is not positive and finite,
+///         spread is not below 2 × resolution (L_MIN would be <= 0),
 ///         max_shape_change is negative or NaN, relax_budget is outside
 ///         [0, 1], order_tolerance is negative or not finite,
 ///         collapse.hybrid_min_angle_deg is outside [0, 60], or resolution is
@@ -115,11 +116,15 @@ inline constexpr double kMaxRefinement = 16;
 /// on the distance between f and the input, in both directions: a collapse
 /// gives every face of the new star max(b over EdgeStar) + D, where D bounds
 /// the distance between EdgeStar and VertexStar; a split's faces inherit
-/// their parent's b. An edge's C is that post-collapse value, so C <= C_MAX
-/// enforces the user's promise: by the triangle inequality the final mesh is
-/// within max b <= C_MAX of the input. (The paper adds D to per-edge totals,
-/// which misses error carried by faces of the star whose edges were not in
-/// the previous VertexStar.)
+/// their parent's b plus the float32 rounding of the midpoint (the paper's
+/// split changes nothing; a stored one moves by up to half a unit in the
+/// last place of its coordinates). An edge's C is that post-collapse value,
+/// so C <= C_MAX enforces the user's promise: by the triangle inequality the
+/// final mesh is within max b of the input, which is <= C_MAX but for the
+/// roundings of splits after a face's last collapse (splits are never
+/// refused: each adds at most about 5e-8 of the coordinates' magnitude).
+/// (The paper adds D to per-edge totals, which misses error carried by faces
+/// of the star whose edges were not in the previous VertexStar.)
 NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options);
 
 /// Options with lengths relative to `input`, as the command line states them
