@@ -607,6 +607,35 @@ TEST_SUITE("stream")
         }
     }
 
+    TEST_CASE("a block inside the stream that says it ends the input level does not stop a decoder reading all")
+    {
+        // kInputLevel as the stop level means "decode all": the Decoder must
+        // not stop at a forged block of that level and report a stream it
+        // did not finish as whole, nor disagree with the Replayer.
+        const Hierarchy h = make_hierarchy(uneven_sphere(6), 2);
+        const std::string good = stream::encode(h, quantized(12, 64));
+        const std::vector<stream::detail::BlockView> views = stream::detail::block_views(good);
+        REQUIRE(views.size() >= 4);
+        const stream::detail::BlockView& v = views[views.size() / 2];
+        stream::detail::BlockHeader forged = v.header;
+        forged.level = stream::kInputLevel;
+        forged.flags = std::uint8_t(forged.flags | stream::kBlockEndsLevel);
+        const std::string bad =
+            good.substr(0, v.offset) +
+            stream::detail::serialize_block(forged,
+                                            std::string(reinterpret_cast<const char*>(v.payload()), v.header.stored_size)) +
+            good.substr(v.offset + v.header.header_size + v.header.stored_size);
+        stream::Decoder d = decode(bad, bad.size());
+        d.finish();
+        CHECK(d.complete());
+        CHECK(d.error().empty());
+        CHECK(d.blocks().size() == views.size());
+        stream::Replayer r(bad);
+        CHECK(r.complete());
+        REQUIRE(r.step_to(r.records_available()));
+        CHECK(test::canonical(r.mesh().to_indexed()) == test::canonical(d.mesh().to_indexed()));
+    }
+
     TEST_CASE("flipping any single bit, each in turn: an error and a state the full stream passes through")
     {
         // Every bit of a small stream, not a sample: the checksums cover every
