@@ -30,6 +30,10 @@ BlockInfo block_info(const BlockHeader& header, std::uint64_t offset, std::uint6
 /// crafted stream whose checksums verify: the index would mislead a reader).
 bool counts_match(const BlockInfo& block, const ReplayMesh& mesh, std::string& why);
 
+/// The error for bytes after a stream's last block, which ends at byte
+/// `end`: `count` of them (0: some, not yet counted).
+std::string trailing_bytes_error(std::uint64_t end, std::uint64_t count);
+
 /// Decodes a base block (checksum already verified) into `mesh`.
 /// \returns false with `why` when it is malformed.
 bool decode_base_block(const BlockHeader& header, const std::uint8_t* payload, const StreamInfo& info,

@@ -82,6 +82,12 @@ bool counts_match(const BlockInfo& block, const ReplayMesh& mesh, std::string& w
     return false;
 }
 
+std::string trailing_bytes_error(std::uint64_t end, std::uint64_t count)
+{
+    return (count ? std::to_string(count) + " bytes" : std::string("bytes")) +
+           " after the last block, which ends at byte " + std::to_string(end) + " (a damaged or concatenated file)";
+}
+
 bool decode_base_block(const BlockHeader& b, const std::uint8_t* payload, const StreamInfo& info,
                        std::vector<std::string>& sections, ReplayMesh& mesh, std::string& why)
 {
@@ -110,8 +116,7 @@ std::size_t Decoder::feed(const void* data, std::size_t size)
     if (complete() && error_.empty() && size > 0)
     {
         // The stream has ended: more bytes mean a damaged or concatenated file.
-        error_ = "bytes after the last block, which ends at byte " + std::to_string(offset_base_ + consumed_) +
-                 " (a damaged or concatenated file)";
+        error_ = detail::trailing_bytes_error(offset_base_ + consumed_, 0);
         return 0;
     }
     if (stopped())
@@ -165,8 +170,7 @@ std::size_t Decoder::feed(const void* data, std::size_t size)
             stopped_ = true;
     }
     if (complete() && error_.empty() && consumed_ < buffer_.size())
-        error_ = std::to_string(buffer_.size() - consumed_) + " bytes after the last block, which ends at byte " +
-                 std::to_string(offset_base_ + consumed_) + " (a damaged or concatenated file)";
+        error_ = detail::trailing_bytes_error(offset_base_ + consumed_, buffer_.size() - consumed_);
     // Keep memory bounded by what is still undecoded.
     if (consumed_ > (1u << 20) && consumed_ == buffer_.size())
     {

@@ -107,8 +107,7 @@ bool Replayer::index(std::string& why)
     if (blocks_.empty())
         return why = error_.empty() ? "no base block" : error_, false;
     if (error_.empty() && offset < bytes_.size())
-        error_ = std::to_string(bytes_.size() - offset) + " bytes after the last block, which ends at byte " +
-                 std::to_string(offset) + " (a damaged or concatenated file)";
+        error_ = detail::trailing_bytes_error(offset, bytes_.size() - offset);
     available_ = records;
     reset_to_base(); // throws InputError when the base does not decode
     // Room for the vertex splits ahead. In a block, splits − collapses is the

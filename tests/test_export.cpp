@@ -242,10 +242,7 @@ TEST_SUITE("export")
         CHECK(bundle.n_faces() == levels.at(0).faces);
         // ...and every level is in it, finest first, described in extras.
         const std::string glb = slurp(d / "lods.glb");
-        const std::uint32_t json_len = std::uint32_t(std::uint8_t(glb[12])) | std::uint32_t(std::uint8_t(glb[13])) << 8 |
-                                       std::uint32_t(std::uint8_t(glb[14])) << 16 |
-                                       std::uint32_t(std::uint8_t(glb[15])) << 24;
-        const auto j = nlohmann::json::parse(glb.substr(20, json_len));
+        const auto j = glb_json(glb);
         REQUIRE(j["meshes"].size() == 3);
         CHECK(j["asset"]["generator"] == "meshres 0.1");
         CHECK(j["nodes"][0]["extensions"]["MSFT_lod"]["ids"] == nlohmann::json::array({1, 2}));
