@@ -5,8 +5,10 @@
 // diagonal. Runs the shared meshes (when present) and a generated smooth,
 // unevenly tessellated mesh of >= 1M triangles. Peak RSS is reported per
 // process (run with --only-generated for the 1M figure alone).
+// --spread-ratio sets LD = R·L0 (default 0.5, the CLI's), to measure the
+// narrow spreads a 3-D vision user asks for; --no-generated skips the 1M mesh.
 //
-//   bench_normalize [--data DIR] [--repeat N] [--triangles N] [--only-generated]
+//   bench_normalize [--data DIR] [--repeat N] [--triangles N] [--spread-ratio R] [--only-generated | --no-generated]
 
 #include "core/io/mesh_io.h"
 #include "tools/bench/bench_util.h"
@@ -40,10 +42,12 @@ long peak_rss_kib()
 }
 
 long g_peak_after_normalize = -1;
+double g_spread_ratio = 0.5;
 
 void bench(const std::string& name, const IndexedMesh& in, int repeat)
 {
-    const NormalizeOptions o = relative_normalize_options(in, 2.0, 0.001);
+    NormalizeOptions o = relative_normalize_options(in, 2.0, 0.001);
+    o.spread = g_spread_ratio * o.resolution;
     std::vector<double> times;
     IndexedMesh out;
     NormalizeReport r;
@@ -77,7 +81,7 @@ int main(int argc, char** argv)
     std::string data = "../shared/data";
     int repeat = 3;
     std::size_t triangles = 1'000'000;
-    bool only_generated = false;
+    bool only_generated = false, no_generated = false;
     for (int i = 1; i < argc; ++i)
     {
         if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
@@ -86,13 +90,25 @@ int main(int argc, char** argv)
             repeat = std::max(1, std::atoi(argv[++i]));
         else if (!std::strcmp(argv[i], "--triangles") && i + 1 < argc)
             triangles = std::strtoull(argv[++i], nullptr, 10);
+        else if (!std::strcmp(argv[i], "--spread-ratio") && i + 1 < argc)
+            g_spread_ratio = std::atof(argv[++i]);
         else if (!std::strcmp(argv[i], "--only-generated"))
             only_generated = true;
+        else if (!std::strcmp(argv[i], "--no-generated"))
+            no_generated = true;
         else
         {
-            std::fprintf(stderr, "usage: %s [--data DIR] [--repeat N] [--triangles N] [--only-generated]\n", argv[0]);
+            std::fprintf(stderr,
+                         "usage: %s [--data DIR] [--repeat N] [--triangles N] [--spread-ratio R] "
+                         "[--only-generated | --no-generated]\n",
+                         argv[0]);
             return 2;
         }
+    }
+    if (!(g_spread_ratio > 0 && g_spread_ratio < 2))
+    {
+        std::fprintf(stderr, "--spread-ratio must be in (0, 2) (LD < 2 L0)\n");
+        return 2;
     }
     std::printf("%-28s %9s %9s %8s %10s %10s %8s %10s %6s %6s %10s %10s\n", "mesh", "tris_in", "tris_out", "sec",
                 "in_tris/s", "median", "vs_L0", "spread", "iqr/m0", "iqr/m", "hausdorff", "C_MAX");
@@ -105,6 +121,8 @@ int main(int argc, char** argv)
                 continue;
             bench(n, bench_util::read_repaired(p), repeat);
         }
+    if (no_generated)
+        return 0;
     const IndexedMesh big = gen::make_sphere(gen::benchmark_sphere_options(triangles));
     bench("generated smooth sphere", big, 1);
     std::printf("peak RSS through the last normalize %ld KiB (%.0f bytes per input triangle of the generated mesh; "
