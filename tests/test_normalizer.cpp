@@ -7,6 +7,7 @@
 #include "core/metrics/hausdorff.h"
 #include "core/metrics/quality.h"
 #include "core/metrics/topology.h"
+#include "core/normalize/edge_queue.h"
 #include "core/normalize/normalizer.h"
 #include "core/surface_mesh.h"
 #include "tests/mesh_compare.h"
@@ -17,6 +18,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 using namespace meshres;
 
@@ -285,6 +287,36 @@ TEST_SUITE("normalizer")
             }
     }
 
+    TEST_CASE("queue keys keep the order of W·C below float's range")
+    {
+        const float tiny = std::numeric_limits<float>::min();
+        // Within float's range the key is the paper's W·C and W, as floats.
+        const EdgeKey k = EdgeKey::make(-2.0, 0.01, 7);
+        CHECK(k.primary == float(std::exp(-2.0) * 0.01));
+        CHECK(k.secondary == float(std::exp(-2.0)));
+        CHECK(k.product() == double(k.primary));
+        // Below it (W·C under 1.2e-38), ordered by C, then by W, all below
+        // any key in range and above C = 0, and taken as 0 by product().
+        const EdgeKey zero = EdgeKey::make(-2.0, 0.0, 1);
+        const EdgeKey in_range = EdgeKey::make(-80.0, 1.0, 2); // W·C = 1.8e-35
+        CHECK(in_range.primary >= tiny);
+        for (const double log_w : {-90.0, -200.0, -1000.0, -1e5})
+        {
+            CAPTURE(log_w);
+            const EdgeKey small_c = EdgeKey::make(log_w, 1e-6, 3), large_c = EdgeKey::make(log_w, 1e-3, 4);
+            const EdgeKey further = EdgeKey::make(log_w * 1.01, 1e-3, 5);
+            CHECK(small_c < large_c);
+            CHECK(further < large_c);
+            CHECK(zero < small_c);
+            CHECK(large_c < in_range);
+            CHECK(large_c.product() == 0.0);
+            // C = 0: ordered by W, furthest from L0 first.
+            CHECK(EdgeKey::make(log_w * 1.01, 0.0, 9) < EdgeKey::make(log_w, 0.0, 8));
+        }
+        // Ties fall to the edge index.
+        CHECK(EdgeKey::make(-300.0, 1e-3, 1) < EdgeKey::make(-300.0, 1e-3, 2));
+    }
+
     TEST_CASE("a target far below the mesh's resolution is refused before any operation")
     {
         // Splits would pile up in the same fans (fandisk at L0 = 1e-9 ran for
@@ -324,9 +356,9 @@ TEST_SUITE("normalizer")
             const std::string& name = c.first; // not a structured binding: CAPTURE's lambda needs clang 16 for those
             const IndexedMesh& mesh = c.second;
             CAPTURE(name);
-            double spread[3] = {0, 0, 0};
-            const double bands[3] = {1.0, 0.5, 0.2}; // LD / L0
-            for (int i = 0; i < 3; ++i)
+            double spread[4] = {0, 0, 0, 0};
+            const double bands[4] = {1.0, 0.5, 0.2, 0.05}; // LD / L0
+            for (int i = 0; i < 4; ++i)
             {
                 NormalizeOptions o = relative_normalize_options(mesh, 2.0, 0.005);
                 o.spread = bands[i] * o.resolution;
@@ -335,11 +367,17 @@ TEST_SUITE("normalizer")
                 spread[i] = s.relative_spread();
                 CHECK(s.max <= (o.resolution + 0.5 * o.spread) * (1 + 1e-6));
             }
-            // Measured IQR/median, LD = L0, L0/2, L0/5: bumpy sphere 0.264,
-            // 0.184, 0.183; uneven cube 0.235, 0.205, 0.199.
-            MESSAGE(name << ": IQR/median " << spread[0] << ", " << spread[1] << ", " << spread[2]);
+            // Measured IQR/median, LD = L0, L0/2, L0/5, L0/20: bumpy sphere
+            // 0.264, 0.184, 0.184, 0.176; uneven cube 0.235, 0.205, 0.204,
+            // 0.196. At L0/20 the weight W of most short edges is below
+            // float's range; when the queue keys lost it (before EdgeKey
+            // kept their logarithm), those collapses went in index order and
+            // the bumpy sphere measured 0.215.
+            MESSAGE(name << ": IQR/median " << spread[0] << ", " << spread[1] << ", " << spread[2] << ", "
+                         << spread[3]);
             CHECK(spread[1] <= 0.9 * spread[0]);
             CHECK(spread[2] <= 1.02 * spread[1]);
+            CHECK(spread[3] <= 1.02 * spread[2]);
         }
     }
 

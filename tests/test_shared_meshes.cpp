@@ -71,7 +71,7 @@ TEST_SUITE("shared_meshes")
             CHECK_FALSE(r.operation_cap_reached);
             // At C_MAX = 0.1% the bound stops most meshes 11-46% short of L0;
             // the unevenly refined cylinder is not held back, and it is the
-            // paper's case: measured 4.4% below L0, spread 0.944 -> 0.149.
+            // paper's case: measured 4.2% below L0, spread 0.944 -> 0.153.
             if (std::string(name) == "cylinder_locally_refined.off")
             {
                 CHECK(std::abs(s1.median - o.resolution) <= 0.1 * o.resolution);
@@ -80,5 +80,38 @@ TEST_SUITE("shared_meshes")
         }
         if (found == 0)
             MESSAGE("skipped: no shared meshes at " << test::shared_data_dir().string());
+    }
+
+    TEST_CASE("the unevenly refined cylinder at a narrow band, LD = L0/10")
+    {
+        // Its coarse edges are over 9 LD above L0 and its fine ones below,
+        // so W·C of nearly every candidate is below float's range. When the
+        // queue keys lost those values, the splits and collapses went in
+        // index order, the first drain stopped at the operation cap (148k
+        // splits, 50k collapses) and IQR/median was 0.350 with 211k faces.
+        const auto path = test::shared_mesh("cylinder_locally_refined.off");
+        if (!path)
+        {
+            MESSAGE("skipped: no shared meshes at " << test::shared_data_dir().string());
+            return;
+        }
+        IndexedMesh in = read_mesh(*path);
+        repair(in);
+        NormalizeOptions o = relative_normalize_options(in, 2.0, 0.001);
+        o.spread = 0.1 * o.resolution;
+        SurfaceMesh m = build_surface_mesh(in);
+        const NormalizeReport r = normalize(m, o);
+        const IndexedMesh out = m.to_indexed();
+        const EdgeLengthStats s = edge_length_stats(out);
+        const double h = hausdorff(out, in).distance;
+        MESSAGE("faces " << in.n_faces() << " -> " << out.n_faces() << ", median " << s.median / o.resolution
+                         << " L0, iqr/median " << s.relative_spread() << ", hausdorff " << h);
+        CHECK_FALSE(r.operation_cap_reached);
+        CHECK(s.max <= (o.resolution + 0.5 * o.spread) * (1 + 1e-6));
+        CHECK(s.relative_spread() <= 0.2); // measured 0.147 (0.149 at LD = L0/2)
+        // Collapses may not make an edge above L_MAX = 1.05 L0, which holds
+        // the median below L0 in so narrow a band: measured 0.84 L0.
+        CHECK(std::abs(s.median - o.resolution) <= 0.2 * o.resolution);
+        CHECK(h <= o.max_shape_change);
     }
 }

@@ -11,19 +11,45 @@
 /// two cache lines.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace meshres {
 
 struct EdgeKey
 {
-    /// W·C (the paper's ordering); float keeps an entry at 12 bytes. With LD
-    /// below about L0/10, W of an edge far from L0 underflows to 0 here, and
-    /// such edges are ordered by index, not by C (README).
+    /// W·C (the paper's ordering, §2.5), as a float so that an entry stays at
+    /// 12 bytes. Where W·C is below float's normal range (W underflows for
+    /// an edge more than about 9 LD from L0), it is stored as ln(W·C), a
+    /// negative number, so such edges still go in the order of W·C; C = 0 is
+    /// −inf. make() is the one place that builds a key.
     float primary;
-    float secondary;  ///< W alone: among equal W·C, the length furthest from L0 first
+    /// W alone, encoded the same way: among equal W·C, the length furthest
+    /// from L0 first.
+    float secondary;
     std::uint32_t edge;
+
+    /// The key of `edge` with shape change `c` ≥ 0 and edge-length weight
+    /// W = exp(log_w), log_w ≤ 0 (equation 6 in log form: log_w = −d²).
+    static EdgeKey make(double log_w, double c, std::uint32_t edge)
+    {
+        constexpr double kMinNormal = double(std::numeric_limits<float>::min());
+        const double w = std::exp(log_w);
+        const double wc = w * c;
+        EdgeKey k;
+        if (wc >= kMinNormal)
+            k.primary = float(wc);
+        else
+            k.primary = c > 0 ? float(log_w + std::log(c)) : -std::numeric_limits<float>::infinity();
+        k.secondary = w >= kMinNormal ? float(w) : float(log_w);
+        k.edge = edge;
+        return k;
+    }
+
+    /// W·C as a number again: the logged keys are below 1.2e-38, taken as 0.
+    double product() const { return primary > 0 ? double(primary) : 0.0; }
 
     friend bool operator<(const EdgeKey& a, const EdgeKey& b)
     {

@@ -25,13 +25,14 @@
 
 namespace meshres {
 
-double edge_length_weight(double length, double resolution, double spread)
+namespace {
+
+// ln W of equation (6): kept in log form for the queue keys (EdgeKey::make).
+double log_edge_length_weight(double length, double resolution, double spread)
 {
     const double d = (length - resolution) / spread;
-    return std::exp(-d * d);
+    return -d * d;
 }
-
-namespace {
 
 // float(x) rounded towards +inf, so that a stored bound never shrinks.
 float round_up(double x)
@@ -127,7 +128,7 @@ public:
     }
 
 private:
-    double weight(double l) const { return edge_length_weight(l, opt_.resolution, opt_.spread); }
+    double log_weight(double l) const { return log_edge_length_weight(l, opt_.resolution, opt_.spread); }
 
     // l·(1 − cos θ)/4 for the dihedral angle θ across e: zero when flat,
     // of the order of the sagitta a collapse would leave at a bend.
@@ -183,7 +184,6 @@ private:
             heap_.remove(e);
             return;
         }
-        const double w = weight(l);
         double c = adjacent_bound(Edge(e));
         if (l < lmin_)
         {
@@ -194,7 +194,7 @@ private:
             dirty_[e] = 1;
             c = std::max(c + double(cand_[e].shape_change), double(cand_[e].total));
         }
-        heap_.push_or_update({float(w * c), float(w), e});
+        heap_.push_or_update(EdgeKey::make(log_weight(l), c, e));
     }
 
     // The star of e changed but not its length: its measure is stale.
@@ -418,7 +418,7 @@ private:
 
     bool within_tolerance(const EdgeKey& k, const EdgeKey& top) const
     {
-        return k < top || double(k.primary) <= double(top.primary) + opt_.order_tolerance * opt_.max_shape_change;
+        return k < top || k.product() <= top.product() + opt_.order_tolerance * opt_.max_shape_change;
     }
 
     // Measures the collapse of e; false when refused. Fills its exact key.
@@ -450,8 +450,7 @@ private:
             return false;
         }
         cand_[e.idx] = {c.position, total, float(c.shape_change), std::uint8_t(c.halfedge.idx & 1u)};
-        const double w = weight(l);
-        key = {float(w * total), float(w), e.idx};
+        key = EdgeKey::make(log_weight(l), total, e.idx);
         return true;
     }
 
@@ -611,6 +610,11 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
     }
     Normalizer n(mesh, options);
     return n.run();
+}
+
+double edge_length_weight(double length, double resolution, double spread)
+{
+    return std::exp(log_edge_length_weight(length, resolution, spread));
 }
 
 NormalizeOptions relative_normalize_options(const IndexedMesh& input, double resolution_factor,
