@@ -106,13 +106,13 @@ TEST_SUITE("hierarchy")
 
     TEST_CASE("a level stopped at the operation cap is an error, not a finer next level")
     {
-        // A tenth of the input's resolution is within normalize()'s limit
-        // (kMaxRefinement) but past one round's cap of operations; level 1
-        // would then refine again.
+        // Refining to a tenth of the input's resolution takes far more than
+        // 1,000 operations; level 1 would then refine again.
         const IndexedMesh sphere = bumpy_sphere(12);
         HierarchyOptions o = relative_hierarchy_options(sphere, 0.001, 3);
         o.resolution = 0.1 * edge_length_stats(sphere).median;
         o.spread = 0.5 * o.resolution;
+        o.normalize.max_operations = 1000;
         o.measure_hausdorff = false;
         try
         {

@@ -317,6 +317,25 @@ TEST_SUITE("normalizer")
         CHECK(EdgeKey::make(-300.0, 1e-3, 1) < EdgeKey::make(-300.0, 1e-3, 2));
     }
 
+    TEST_CASE("refining far below the input's resolution reaches L0 (the drain's cap grows with the output)")
+    {
+        // A 192-triangle cube at a tenth of its median edge: about 24k faces,
+        // over 8 times its 288 edges in operations. When the cap counted the
+        // starting edges only, it stopped with a median of 1.77 L0 and edges
+        // of 2.2 L_MAX.
+        gen::CubeOptions c;
+        c.n = 4;
+        const IndexedMesh cube = gen::make_cube(c);
+        const NormalizeOptions o = relative_normalize_options(cube, 0.1, 0.001);
+        const Run r = run(cube, o);
+        const EdgeLengthStats s = edge_length_stats(r.out);
+        MESSAGE("faces " << cube.n_faces() << " -> " << r.out.n_faces() << ", median " << s.median / o.resolution
+                         << " L0");
+        CHECK_FALSE(r.report.operation_cap_reached);
+        CHECK(s.max <= (o.resolution + 0.5 * o.spread) * (1 + 1e-6));
+        CHECK(std::abs(s.median - o.resolution) <= 0.15 * o.resolution); // measured 0.884 L0
+    }
+
     TEST_CASE("a target far below the mesh's resolution is refused before any operation")
     {
         // Splits would pile up in the same fans (fandisk at L0 = 1e-9 ran for

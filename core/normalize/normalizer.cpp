@@ -146,6 +146,23 @@ private:
         return 0.25 * (b - a).norm() * (1.0 - n1.dot(n2) / den);
     }
 
+    // Edges of a mesh of this area in equilateral triangles of side L0
+    // (3/2 per face), at most kMaxRefinement² times the edges there are.
+    std::size_t edges_at_resolution() const
+    {
+        double area = 0;
+        for (std::uint32_t f = 0; f < m_.faces_size(); ++f)
+            if (!m_.is_deleted(Face(f)))
+            {
+                Vertex v[3];
+                m_.face_vertices(Face(f), v);
+                area += 0.5 * (m_.point(v[1]) - m_.point(v[0])).cross(m_.point(v[2]) - m_.point(v[0])).norm();
+            }
+        const double faces = area / (0.25 * std::sqrt(3.0) * opt_.resolution * opt_.resolution);
+        const double limit = kMaxRefinement * kMaxRefinement * double(m_.n_edges());
+        return std::size_t(std::min(1.5 * faces, limit));
+    }
+
     double adjacent_bound(Edge e) const
     {
         double b = 0;
@@ -224,9 +241,11 @@ private:
     void drain_queue()
     {
         // Without a user cap, each drain may apply 8x the edges it starts
-        // with: far more than any real run needs, but a hard stop should a
-        // pathological input make splits and collapses cycle.
-        const std::size_t drain_cap = ops_ + 8 * m_.n_edges() + 1024;
+        // with or is expected to end with: far more than any real run needs,
+        // but a hard stop should a pathological input make splits and
+        // collapses cycle. (The starting edges alone stopped fandisk refined
+        // to L0 = median/4 at 65% of its splits.)
+        const std::size_t drain_cap = ops_ + 8 * std::max(m_.n_edges(), edges_at_resolution()) + 1024;
         while (!heap_.empty())
         {
             if (ops_ >= cap_ || ops_ >= drain_cap)

@@ -62,9 +62,10 @@ struct NormalizeOptions
     /// time (762k -> 280k measurements) with iqr/median 0.177 against 0.171.
     double order_tolerance = 0.01;
     /// Hard cap on applied operations (0 = none). Whatever it is, each
-    /// round's queue drain also stops after 8 × (its starting edges) + 1024
-    /// operations.
-    /// Reached only by pathological input; the report says so.
+    /// round's queue drain also stops after 8 × E + 1024 operations, E the
+    /// larger of its starting edges and the edges of the mesh's area in
+    /// equilateral triangles of side L0 (at most kMaxRefinement² times the
+    /// starting edges). Reached only by pathological input; the report says so.
     std::size_t max_operations = 0;
     MeshOpObserver* observer = nullptr;
     /// When set: read as the starting state if it matches the mesh (else the
