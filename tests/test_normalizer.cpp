@@ -315,6 +315,15 @@ TEST_SUITE("normalizer")
         }
         // Ties fall to the edge index.
         CHECK(EdgeKey::make(-300.0, 1e-3, 1) < EdgeKey::make(-300.0, 1e-3, 2));
+        // A logarithm below float's range (LD = 1e-30: log W = -1e60) is held
+        // at the lowest float, still above C = 0 and below the rest (clang's
+        // UBSan checks the conversion).
+        const EdgeKey lowest = EdgeKey::make(-1e60, 1e-3, 1);
+        CHECK(lowest.primary == std::numeric_limits<float>::lowest());
+        CHECK(lowest.secondary == std::numeric_limits<float>::lowest());
+        CHECK(zero < lowest);
+        CHECK(lowest < EdgeKey::make(-1e5, 1e-3, 0));
+        CHECK(EdgeKey::make(-INFINITY, 1e-3, 1).primary == std::numeric_limits<float>::lowest());
     }
 
     TEST_CASE("refining far below the input's resolution reaches L0 (the drain's cap grows with the output)")

@@ -36,14 +36,17 @@ struct EdgeKey
     static EdgeKey make(double log_w, double c, std::uint32_t edge)
     {
         constexpr double kMinNormal = double(std::numeric_limits<float>::min());
+        // A logarithm below float's range (an LD of 1e-30 makes log_w -1e60)
+        // would be undefined to convert: it is held at the lowest float.
+        auto as_float = [](double x) { return float(std::max(x, double(std::numeric_limits<float>::lowest()))); };
         const double w = std::exp(log_w);
         const double wc = w * c;
         EdgeKey k;
         if (wc >= kMinNormal)
             k.primary = float(wc);
         else
-            k.primary = c > 0 ? float(log_w + std::log(c)) : -std::numeric_limits<float>::infinity();
-        k.secondary = w >= kMinNormal ? float(w) : float(log_w);
+            k.primary = c > 0 ? as_float(log_w + std::log(c)) : -std::numeric_limits<float>::infinity();
+        k.secondary = w >= kMinNormal ? float(w) : as_float(log_w);
         k.edge = edge;
         return k;
     }
