@@ -372,6 +372,54 @@ TEST_SUITE("normalizer")
         CHECK(m.n_faces() == sphere.n_faces());
     }
 
+    TEST_CASE("a target whose area asks for over 256 times the faces is refused, whatever the median says")
+    {
+        // A 10x10 grid of squares of side 0.01 (200 faces) and, apart, one
+        // square of side 1 (2 faces): the median edge is 0.01, so L0 = 0.001
+        // is within kMaxRefinement of it, but the big square alone would
+        // take about 2.3 million faces, 11,000 times the 202 there are.
+        IndexedMesh mesh;
+        const int n = 10;
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i)
+                mesh.positions.emplace_back(0.01f * float(i), 0.01f * float(j), 0.0f);
+        auto at = [&](int i, int j) { return std::uint32_t(j * (n + 1) + i); };
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+            {
+                mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+                mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+            }
+        const std::uint32_t b = std::uint32_t(mesh.positions.size());
+        for (const auto& p : {Eigen::Vector3f(2, 0, 0), Eigen::Vector3f(3, 0, 0), Eigen::Vector3f(3, 1, 0),
+                              Eigen::Vector3f(2, 1, 0)})
+            mesh.positions.push_back(p);
+        mesh.triangles.push_back({b, b + 1, b + 2});
+        mesh.triangles.push_back({b, b + 2, b + 3});
+        SurfaceMesh m = build_surface_mesh(mesh);
+        NormalizeOptions o;
+        o.resolution = 0.001;
+        o.spread = 0.0005;
+        o.max_shape_change = 0.001;
+        try
+        {
+            normalize(m, o);
+            FAIL("expected InvalidArgument");
+        }
+        catch (const InvalidArgument& e)
+        {
+            MESSAGE(std::string(e.what()));
+            CHECK(std::string(e.what()).find("faces of the mesh's area") != std::string::npos);
+        }
+        CHECK(m.n_faces() == mesh.n_faces()); // untouched
+        // Ten times coarser, the same mesh is accepted (about 23,000 faces).
+        o.resolution = 0.01;
+        o.spread = 0.005;
+        const NormalizeReport r = normalize(m, o);
+        CHECK_FALSE(r.operation_cap_reached);
+        CHECK(m.n_faces() > 10000);
+    }
+
     TEST_CASE("a narrower band LD gives a more even result (the paper's spread control)")
     {
         gen::CubeOptions uneven;

@@ -34,6 +34,25 @@ double log_edge_length_weight(double length, double resolution, double spread)
     return -d * d;
 }
 
+double surface_area(const SurfaceMesh& m)
+{
+    double area = 0;
+    for (std::uint32_t f = 0; f < m.faces_size(); ++f)
+        if (!m.is_deleted(Face(f)))
+        {
+            Vertex v[3];
+            m.face_vertices(Face(f), v);
+            area += 0.5 * (m.point(v[1]) - m.point(v[0])).cross(m.point(v[2]) - m.point(v[0])).norm();
+        }
+    return area;
+}
+
+// Faces of a surface of this area in equilateral triangles of side L0.
+double faces_at_resolution(double area, double resolution)
+{
+    return area / (0.25 * std::sqrt(3.0) * resolution * resolution);
+}
+
 // float(x) rounded towards +inf, so that a stored bound never shrinks.
 float round_up(double x)
 {
@@ -147,20 +166,12 @@ private:
     }
 
     // Edges of a mesh of this area in equilateral triangles of side L0
-    // (3/2 per face), at most kMaxRefinement² times the edges there are.
+    // (3/2 per face), at most kMaxRefinement² times the edges there are
+    // (normalize() refuses a target over that).
     std::size_t edges_at_resolution() const
     {
-        double area = 0;
-        for (std::uint32_t f = 0; f < m_.faces_size(); ++f)
-            if (!m_.is_deleted(Face(f)))
-            {
-                Vertex v[3];
-                m_.face_vertices(Face(f), v);
-                area += 0.5 * (m_.point(v[1]) - m_.point(v[0])).cross(m_.point(v[2]) - m_.point(v[0])).norm();
-            }
-        const double faces = area / (0.25 * std::sqrt(3.0) * opt_.resolution * opt_.resolution);
-        const double limit = kMaxRefinement * kMaxRefinement * double(m_.n_edges());
-        return std::size_t(std::min(1.5 * faces, limit));
+        const double edges = 1.5 * faces_at_resolution(surface_area(m_), opt_.resolution);
+        return std::size_t(std::min(edges, kMaxRefinement * kMaxRefinement * double(m_.n_edges())));
     }
 
     double adjacent_bound(Edge e) const
@@ -625,6 +636,19 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
                               options.resolution, kMaxRefinement, median, kMaxRefinement * kMaxRefinement);
                 throw InvalidArgument(why);
             }
+        }
+        // The median can hide most of the area: a few large faces among
+        // many small ones would be split into far more faces than it says.
+        const double faces = faces_at_resolution(surface_area(mesh), options.resolution);
+        const double limit = kMaxRefinement * kMaxRefinement * double(std::max<std::size_t>(1, mesh.n_faces()));
+        if (faces > limit)
+        {
+            char why[256];
+            std::snprintf(why, sizeof why,
+                          "resolution (L0) %g would make about %.3g faces of the mesh's area (over %g times its "
+                          "%zu faces): refine in steps",
+                          options.resolution, faces, kMaxRefinement * kMaxRefinement, mesh.n_faces());
+            throw InvalidArgument(why);
         }
     }
     Normalizer n(mesh, options);

@@ -95,7 +95,8 @@ struct NormalizeReport
 };
 
 /// How far below the mesh's median edge length a target resolution may be
-/// (16: up to 256 times the faces). Further, splits pile up in the same fans.
+/// (16: up to 256 times the faces, which normalize() also checks by area).
+/// Further, splits pile up in the same fans.
 inline constexpr double kMaxRefinement = 16;
 
 /// Normalizes `mesh` in place.
@@ -106,7 +107,9 @@ inline constexpr double kMaxRefinement = 16;
 ///         [0, 1], order_tolerance is negative or not finite,
 ///         collapse.hybrid_min_angle_deg is outside [0, 60], or resolution is
 ///         more than kMaxRefinement times below the mesh's median edge length
-///         (estimated from a sample of about 4,096 edges).
+///         (estimated from a sample of about 4,096 edges) or would make more
+///         than kMaxRefinement² times its faces of its area (counted in
+///         equilateral triangles of side L0).
 /// The result is deterministic: the same mesh and options give the same
 /// output, bit for bit, on any platform with IEEE double arithmetic, built
 /// without FMA contraction (the library is, -ffp-contract=off) and with a
