@@ -142,6 +142,24 @@ TEST_SUITE("cli")
         CHECK(run("--version", d).code == 0);
     }
 
+    TEST_CASE("a target the mesh cannot take is refused naming the mesh")
+    {
+        const fs::path d = meshres::test::scratch_dir("cli_target");
+        const std::string sample = (meshres::test::samples_dir() / "fandisk.off").string();
+        for (const std::string& cmd : {"normalize " + sample + " -o " + (d / "out.ply").string(),
+                                      "build " + sample + " -o " + (d / "out.mrs").string(),
+                                      "hierarchy " + sample + " --out-dir " + (d / "levels").string()})
+        {
+            CAPTURE(cmd);
+            const Result r = run(cmd + " --resolution 0.05x", d); // 20 times below its median
+            CHECK(r.code == 2);
+            CHECK(r.err.find("meshres: error: " + sample + ": resolution (L0)") != std::string::npos);
+            CHECK(r.err.find("refine in steps") != std::string::npos);
+            CHECK_FALSE(fs::exists(d / "out.ply"));
+            CHECK_FALSE(fs::exists(d / "out.mrs"));
+        }
+    }
+
     TEST_CASE("a failed run leaves an existing output untouched and no temporary files")
     {
         const fs::path d = meshres::test::scratch_dir("cli_atomic");

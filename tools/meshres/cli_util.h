@@ -3,6 +3,7 @@
 // Helpers shared by the meshres subcommands: unit parsing, loading with
 // repair, summaries as JSON.
 
+#include "core/error.h"
 #include "core/hierarchy/hierarchy.h"
 #include "core/indexed_mesh.h"
 #include "core/normalize/shape_change.h"
@@ -68,6 +69,22 @@ IndexedMesh load_mesh(const std::string& path, bool quiet);
 /// Fails early (before a long computation) if `path` has no writable mesh extension.
 /// \throws InvalidArgument.
 void check_mesh_output_path(const std::string& path);
+
+/// Runs `work` on the mesh read from `path`; an InvalidArgument it throws
+/// (a target the mesh cannot take, such as one far below its resolution)
+/// comes out naming the file.
+template <class Work>
+auto on_input(const std::string& path, Work&& work)
+{
+    try
+    {
+        return work();
+    }
+    catch (const InvalidArgument& e)
+    {
+        throw InvalidArgument(path + ": " + e.what());
+    }
+}
 /// \throws InvalidArgument when `path` has a mesh file's extension, is a
 /// directory, or is the file `input`.
 void check_stream_output_path(const std::string& path, const std::string& input);

@@ -42,7 +42,7 @@ int run_hierarchy(const HierarchyArgs& a)
     o.max_levels = a.levels;
     o.normalize.collapse.placement = parse_placement(a.placement);
     a.rounds.apply(o);
-    const Hierarchy h = build_hierarchy(input, o);
+    const Hierarchy h = on_input(a.input, [&] { return build_hierarchy(input, o); });
 
     OutputFiles files; // every level's files and the summary replace theirs together
     nlohmann::ordered_json summary;

@@ -43,7 +43,7 @@ int run_normalize(const NormalizeArgs& a)
     SurfaceMesh mesh = build_surface_mesh(input);
     const std::size_t faces_before = input.n_faces();
     input = IndexedMesh{}; // not needed any more: keep the peak memory down
-    const NormalizeReport r = normalize(mesh, opt);
+    const NormalizeReport r = on_input(a.input, [&] { return normalize(mesh, opt); });
     progress.finish();
     const IndexedMesh out = mesh.to_indexed();
     OutputFiles files; // the mesh and its histogram replace their files together

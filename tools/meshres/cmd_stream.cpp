@@ -57,7 +57,7 @@ int run_build(const BuildArgs& a)
     o.measure_hausdorff = false;
     a.rounds.apply(o);
     o.normalize.collapse.placement = parse_placement(a.placement);
-    const Hierarchy h = build_hierarchy(input, o);
+    const Hierarchy h = on_input(a.input, [&] { return build_hierarchy(input, o); });
     stream::WriteOptions w;
     w.quantize_bits = a.quantize;
     w.down_to_input = !a.stop_at_level0;
