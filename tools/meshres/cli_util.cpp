@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <unistd.h>
 
 namespace meshres::cli {
 
@@ -165,14 +166,25 @@ void create_output_directory(const std::string& dir)
         throw OutputError("cannot create directory " + dir + (ec ? ": " + ec.message() : ""));
 }
 
-Progress::Progress(bool quiet) : quiet_(quiet), start_(now_seconds()) {}
+Progress::Progress(bool quiet) : quiet_(quiet), terminal_(isatty(fileno(stderr)) == 1), start_(now_seconds()) {}
 
 void Progress::operator()(const std::string& what, std::size_t done, std::size_t pending)
 {
-    if (quiet_ || now_seconds() - start_ < 1.0)
+    const double now = now_seconds();
+    if (quiet_ || now - start_ < 1.0)
         return;
-    std::fprintf(stderr, "\rmeshres: %s: %zu operations, %zu queued   ", what.c_str(), done, pending);
-    printed_ = true;
+    if (terminal_)
+    {
+        std::fprintf(stderr, "\rmeshres: %s: %zu operations, %zu queued   ", what.c_str(), done, pending);
+        printed_ = true;
+        return;
+    }
+    // A log (CI, a pipe): whole lines, every 10 s, not carriage returns
+    // that run together into one line.
+    if (last_line_ > 0 && now - last_line_ < 10.0)
+        return;
+    std::fprintf(stderr, "meshres: %s: %zu operations, %zu queued\n", what.c_str(), done, pending);
+    last_line_ = now;
 }
 
 void Progress::finish()

@@ -100,7 +100,8 @@ void write_text(const std::string& path, const std::string& text);
 void create_output_directory(const std::string& dir);
 
 /// Progress reporter on stderr: prints only when a run takes long enough to
-/// need it, and nothing when quiet.
+/// need it (1 s), and nothing when quiet. On a terminal one line is
+/// rewritten; otherwise a line is added every 10 s.
 class Progress
 {
 public:
@@ -110,7 +111,9 @@ public:
 
 private:
     bool quiet_;
+    bool terminal_;
     double start_;
+    double last_line_ = 0; // when the last whole line went out (not on a terminal)
     bool printed_ = false;
 };
 
