@@ -1,6 +1,6 @@
 // Copyright meshres developers. MIT licence.
 // libFuzzer target: arbitrary bytes through a reader (the first byte picks
-// the format and the collapse placement), repair, the halfedge builder and,
+// the format, the collapse placement and the target), repair, the halfedge builder and,
 // for small meshes, the normalizer with its invariant check. The only
 // acceptable failures are InputError and InvalidArgument; anything else (a
 // crash, a sanitizer report, another exception, an invalid mesh) is a bug.
@@ -46,8 +46,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         static const CollapsePlacement placements[] = {CollapsePlacement::plane_projection, CollapsePlacement::midpoint,
                                                        CollapsePlacement::endpoint, CollapsePlacement::hybrid};
         o.collapse.placement = placements[(data[0] / std::size(formats)) % std::size(placements)];
-        o.resolution = 2 * s.median;
-        o.spread = o.resolution;
+        // ... and the target: coarsening with a wide band (the most
+        // operations per input triangle), a narrow band (queue keys below
+        // float's range), refinement (the drain's cap grows with the
+        // output), and a band of almost nothing (every edge out of it).
+        struct Target
+        {
+            double resolution_factor, band;
+        };
+        static const Target targets[] = {{2.0, 1.0}, {2.0, 0.05}, {0.25, 0.5}, {2.0, 1e-30}};
+        const Target t = targets[(data[0] / (std::size(formats) * std::size(placements))) % std::size(targets)];
+        o.resolution = t.resolution_factor * s.median;
+        o.spread = t.band * o.resolution;
         o.max_shape_change = 0.5 * s.median;
         normalize(m, o);
         if (!m.is_valid())
