@@ -23,11 +23,20 @@ add_library(meshres_warnings INTERFACE)
 target_compile_options(meshres_warnings INTERFACE -Wall -Wextra -Wpedantic)
 # GCC 12's basic-block (SLP) vectorizer folds double(float(x)) on vector lanes
 # back to x: a collapse's position, rounded to float32, was then checked
-# unrounded, and a degenerate face got through (tests/test_geometry.cpp has
-# the four-line case). Loop vectorization is not affected. Measured: builds
-# 5-8% slower, replay unchanged. Our own targets only (PRIVATE everywhere).
+# unrounded, and a degenerate face got through (core/geometry/float_store.h
+# has the four-line case). Loop vectorization is not affected. Our own
+# targets only (PRIVATE everywhere).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(meshres_warnings INTERFACE -fno-tree-slp-vectorize)
+endif()
+# Vectorized all the same, because the normalizer measured 17% slower
+# without (bench_normalize on the 1M-triangle sphere, median of 6: 3.67 s
+# against 3.14): their float32 roundings go through stored_float()
+# (float_store.h), and surface_mesh.cpp has none. The later flag wins.
+# tests/test_float_store.cpp is built the same way and checks the rounding.
+set(MESHRES_SLP_SOURCES core/normalize/shape_change.cpp core/normalize/normalizer.cpp core/surface_mesh.cpp)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${MESHRES_SLP_SOURCES} tests/test_float_store.cpp PROPERTIES COMPILE_OPTIONS -ftree-slp-vectorize)
 endif()
 if(MESHRES_SANITIZE)
   target_compile_options(meshres_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -187,6 +196,7 @@ if(MESHRES_BUILD_TESTS)
     tests/test_repair.cpp
     tests/test_metrics.cpp
     tests/test_geometry.cpp
+    tests/test_float_store.cpp
     tests/test_generators.cpp
     tests/test_normalizer.cpp
     tests/test_shared_meshes.cpp

@@ -10,6 +10,8 @@
 /// shallower tree wins because pops dominate and 8 keys of 12 bytes span
 /// two cache lines.
 
+#include "core/geometry/float_store.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -38,15 +40,15 @@ struct EdgeKey
         constexpr double kMinNormal = double(std::numeric_limits<float>::min());
         // A logarithm below float's range (an LD of 1e-30 makes log_w -1e60)
         // would be undefined to convert: it is held at the lowest float.
-        auto as_float = [](double x) { return float(std::max(x, double(std::numeric_limits<float>::lowest()))); };
+        auto as_float = [](double x) { return stored_float(std::max(x, double(std::numeric_limits<float>::lowest()))); };
         const double w = std::exp(log_w);
         const double wc = w * c;
         EdgeKey k;
         if (wc >= kMinNormal)
-            k.primary = float(wc);
+            k.primary = stored_float(wc);
         else
             k.primary = c > 0 ? as_float(log_w + std::log(c)) : -std::numeric_limits<float>::infinity();
-        k.secondary = w >= kMinNormal ? float(w) : as_float(log_w);
+        k.secondary = w >= kMinNormal ? stored_float(w) : as_float(log_w);
         k.edge = edge;
         return k;
     }

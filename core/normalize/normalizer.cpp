@@ -10,6 +10,7 @@
 #include "core/normalize/normalizer.h"
 
 #include "core/error.h"
+#include "core/geometry/float_store.h"
 #include "core/metrics/edge_stats.h"
 #include "core/metrics/hausdorff.h"
 #include "core/normalize/edge_queue.h"
@@ -56,7 +57,7 @@ double faces_at_resolution(double area, double resolution)
 // float(x) rounded towards +inf, so that a stored bound never shrinks.
 float round_up(double x)
 {
-    float f = float(x);
+    float f = stored_float(x); // this file is vectorized: see float_store.h
     if (double(f) < x)
         f = std::nextafter(f, std::numeric_limits<float>::infinity());
     return f;
@@ -100,7 +101,7 @@ public:
             Vertex v[3];
             m_.face_vertices(Face(f), v);
             const Eigen::Vector3d n = (m_.point(v[1]) - m_.point(v[0])).cross(m_.point(v[2]) - m_.point(v[0]));
-            reference_normal_[f] = n.norm() > 0 ? Eigen::Vector3f(n.normalized().cast<float>()) : Eigen::Vector3f::Zero();
+            reference_normal_[f] = n.norm() > 0 ? stored_float(Eigen::Vector3d(n.normalized())) : Eigen::Vector3f::Zero();
         }
         grow_edges();
         heap_.reserve(m_.edges_size());
@@ -110,7 +111,7 @@ public:
         for (std::uint32_t e = 0; e < m_.edges_size(); ++e)
             if (!m_.is_deleted(Edge(e)))
             {
-                cand_[e].shape_change = float(fold_estimate(Edge(e)));
+                cand_[e].shape_change = stored_float(fold_estimate(Edge(e)));
                 update_edge(e);
             }
 
@@ -422,7 +423,7 @@ private:
             centroid /= n;
             const Eigen::Vector3d d = centroid - p;
             const Eigen::Vector3d target = p + d - d.dot(normal) * normal;
-            const Eigen::Vector3f tf = target.cast<float>();
+            const Eigen::Vector3f tf = stored_float(target);
             if (tf == m_.position(v))
                 continue;
             const MoveCandidate mc = evaluate_move(m_, v, tf, rules_, scratch_, reference_normal_);
@@ -459,7 +460,7 @@ private:
         dirty_[e.idx] = 0;
         if (!c.ok)
         {
-            cand_[e.idx].total = float(opt_.max_shape_change);
+            cand_[e.idx].total = stored_float(opt_.max_shape_change);
             ++report_.refused_collapses;
             ++report_.refused_by_reason[static_cast<int>(c.refusal)];
             return false;
@@ -474,12 +475,12 @@ private:
         const float total = round_up(star_bound + c.shape_change);
         if (!(double(total) <= opt_.max_shape_change))
         {
-            cand_[e.idx].total = float(opt_.max_shape_change);
+            cand_[e.idx].total = stored_float(opt_.max_shape_change);
             ++report_.refused_collapses;
             ++report_.refused_by_reason[0];
             return false;
         }
-        cand_[e.idx] = {c.position, total, float(c.shape_change), std::uint8_t(c.halfedge.idx & 1u)};
+        cand_[e.idx] = {c.position, total, stored_float(c.shape_change), std::uint8_t(c.halfedge.idx & 1u)};
         key = EdgeKey::make(log_weight(l), total, e.idx);
         return true;
     }
@@ -495,7 +496,7 @@ private:
         ev.wing_left = fh.is_valid() ? m_.to_vertex(m_.next(h)) : Vertex();
         ev.wing_right = fo.is_valid() ? m_.to_vertex(m_.next(o)) : Vertex();
         const Eigen::Vector3d midpoint = 0.5 * (m_.point(ev.from) + m_.point(ev.to));
-        ev.position = midpoint.cast<float>();
+        ev.position = stored_float(midpoint);
         // The paper's split changes no shape (§2.4), but the midpoint is
         // stored as float32: the new faces lie within that rounding of the
         // old ones (each point moves by at most the vertex's offset), which

@@ -9,6 +9,7 @@
 #include "core/normalize/shape_change.h"
 
 #include "core/geometry/closest_point.h"
+#include "core/geometry/float_store.h"
 
 #include <Eigen/Geometry>
 
@@ -416,7 +417,7 @@ CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h
             p = closest_point_on_segment(p, p0, p1, t); // stay on the boundary curve
         }
     }
-    out.position = p.cast<float>();
+    out.position = stored_float(p); // this file is vectorized: see float_store.h
     const Eigen::Vector3d pv = out.position.cast<double>(); // the position actually stored
     s.pts[2] = pv;
     out.refusal = CollapseRefusal::long_edge;
@@ -471,7 +472,7 @@ CollapseCandidate evaluate_directed_collapse(const SurfaceMesh& mesh, Halfedge h
         const double t = 0.5 * (lo + hi);
         if (bound_at(t) < 0.999 * delta)
         {
-            const Eigen::Vector3f moved = (pv + t * proj_n).cast<float>();
+            const Eigen::Vector3f moved = stored_float(pv + t * proj_n);
             bool spokes_ok = true;
             for (std::size_t i = 0; i < s.ring.size(); ++i)
                 spokes_ok &= (s.pts[i + 3] - moved.cast<double>()).norm() <= rules.max_new_edge_length;
