@@ -1,13 +1,12 @@
 // stored_float() under GCC's SLP vectorizer: this file is compiled with
 // -ftree-slp-vectorize, as the sources CMakeLists.txt lists in
 // MESHRES_SLP_SOURCES, where a plain cast<float>() then cast<double>() is
-// folded back to the unrounded double (core/geometry/float_store.h).
+// folded back to the unrounded double (core/geometry/float_store.h;
+// test_geometry.cpp checks the plain casts where the flag is off).
 
 #include "core/geometry/float_store.h"
 
 #include <doctest/doctest.h>
-
-#include <string>
 
 namespace {
 
@@ -22,16 +21,6 @@ namespace {
     widened[0] = double(stored[0]);
     widened[1] = double(stored[1]);
     widened[2] = double(stored[2]);
-}
-
-// The pattern GCC 12.2 miscompiles here, for the record (not asserted: it
-// is the compiler's, and another compiler gets it right).
-[[gnu::noinline]] void round_pair_plain(const double* in, float* stored, double* widened)
-{
-    stored[0] = float(in[0]);
-    stored[1] = float(in[1]);
-    widened[0] = double(stored[0]);
-    widened[1] = double(stored[1]);
 }
 
 } // namespace
@@ -62,10 +51,5 @@ TEST_SUITE("geometry")
             volatile float reference = float(p[i]);
             CHECK(back[i] == double(reference));
         }
-        float plain_stored[2];
-        double plain_widened[2];
-        round_pair_plain(in, plain_stored, plain_widened);
-        const std::string plain = plain_widened[1] == double(plain_stored[1]) ? "rounded" : "folded";
-        MESSAGE("the plain casts in this file: " << plain << " (GCC 12.2 folds them)");
     }
 }

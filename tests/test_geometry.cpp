@@ -126,8 +126,9 @@ namespace {
 
 // A double rounded to float and widened again, in two lanes: the pattern GCC
 // 12's SLP vectorizer folds to identity (CMakeLists.txt builds our code with
-// -fno-tree-slp-vectorize). Out of line, and fed through volatile loads,
-// so that the compiler cannot fold the test's constants instead.
+// -fno-tree-slp-vectorize, but for MESHRES_SLP_SOURCES, which round through
+// stored_float(): test_float_store.cpp). Out of line, and fed through
+// volatile loads, so that the compiler cannot fold the test's constants.
 [[gnu::noinline]] void round_pair(const double* in, float* stored, double* widened)
 {
     stored[0] = float(in[0]);
