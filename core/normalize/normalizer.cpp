@@ -256,7 +256,7 @@ private:
         // with or is expected to end with: far more than any real run needs,
         // but a hard stop should a pathological input make splits and
         // collapses cycle. (The starting edges alone stopped fandisk refined
-        // to L0 = median/4 at 65% of its splits.)
+        // to L0 = median/4 after 143,653 of the 190,528 splits it takes.)
         const std::size_t drain_cap = ops_ + 8 * std::max(m_.n_edges(), edges_at_resolution()) + 1024;
         while (!heap_.empty())
         {
