@@ -29,12 +29,15 @@ target_compile_options(meshres_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(meshres_warnings INTERFACE -fno-tree-slp-vectorize)
 endif()
-# Vectorized all the same, because the normalizer measured 17% slower
-# without (bench_normalize on the 1M-triangle sphere, median of 6: 3.67 s
-# against 3.14): their float32 roundings go through stored_float()
-# (float_store.h), and surface_mesh.cpp has none. The later flag wins.
-# tests/test_float_store.cpp is built the same way and checks the rounding.
-set(MESHRES_SLP_SOURCES core/normalize/shape_change.cpp core/normalize/normalizer.cpp core/surface_mesh.cpp)
+# Vectorized all the same, because they measured slower without: the
+# normalizer by 17% (bench_normalize on the 1M-triangle sphere, median of 6:
+# 3.67 s against 3.14) and the Hausdorff measure by 13% (the same sphere,
+# 5.25-5.78 s against 4.45-5.15, 6 runs each). Their float32 roundings go
+# through stored_float() (float_store.h); surface_mesh.cpp, bvh.cpp and
+# hausdorff.cpp have none. The later flag wins. tests/test_float_store.cpp
+# is built the same way and checks the rounding.
+set(MESHRES_SLP_SOURCES core/normalize/shape_change.cpp core/normalize/normalizer.cpp core/surface_mesh.cpp
+    core/geometry/bvh.cpp core/metrics/hausdorff.cpp)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(${MESHRES_SLP_SOURCES} tests/test_float_store.cpp PROPERTIES COMPILE_OPTIONS -ftree-slp-vectorize)
 endif()
