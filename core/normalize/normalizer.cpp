@@ -66,7 +66,10 @@ float round_up(double x)
 class Normalizer
 {
 public:
-    Normalizer(SurfaceMesh& mesh, const NormalizeOptions& opt) : m_(mesh), opt_(opt)
+    // `faces_at_l0`: the input's area in equilateral triangles of side L0
+    // (normalize() measured it for its refinement check).
+    Normalizer(SurfaceMesh& mesh, const NormalizeOptions& opt, double faces_at_l0)
+        : m_(mesh), opt_(opt), edges_at_l0_(1.5 * faces_at_l0)
     {
         lmin_ = opt.resolution - 0.5 * opt.spread;
         lmax_ = opt.resolution + 0.5 * opt.spread;
@@ -166,13 +169,11 @@ private:
         return 0.25 * (b - a).norm() * (1.0 - n1.dot(n2) / den);
     }
 
-    // Edges of a mesh of this area in equilateral triangles of side L0
-    // (3/2 per face), at most kMaxRefinement² times the edges there are
-    // (normalize() refuses a target over that).
+    // Edges of the input's area in equilateral triangles of side L0 (3/2
+    // per face), at most kMaxRefinement² times the edges there are now.
     std::size_t edges_at_resolution() const
     {
-        const double edges = 1.5 * faces_at_resolution(surface_area(m_), opt_.resolution);
-        return std::size_t(std::min(edges, kMaxRefinement * kMaxRefinement * double(m_.n_edges())));
+        return std::size_t(std::min(edges_at_l0_, kMaxRefinement * kMaxRefinement * double(m_.n_edges())));
     }
 
     double adjacent_bound(Edge e) const
@@ -458,13 +459,15 @@ private:
         ++report_.evaluations;
         const CollapseCandidate c = evaluate_collapse(m_, e, rules_, scratch_, reference_normal_);
         dirty_[e.idx] = 0;
-        if (!c.ok)
-        {
+        // A refused collapse is keyed by C_MAX until its star changes.
+        auto refuse = [&](int reason) {
             cand_[e.idx].total = stored_float(opt_.max_shape_change);
             ++report_.refused_collapses;
-            ++report_.refused_by_reason[static_cast<int>(c.refusal)];
+            ++report_.refused_by_reason[reason];
             return false;
-        }
+        };
+        if (!c.ok)
+            return refuse(static_cast<int>(c.refusal));
         double star_bound = 0;
         const Vertex v0 = m_.from_vertex(c.halfedge), v1 = m_.to_vertex(c.halfedge);
         for (const Vertex v : {v0, v1})
@@ -474,12 +477,7 @@ private:
             });
         const float total = round_up(star_bound + c.shape_change);
         if (!(double(total) <= opt_.max_shape_change))
-        {
-            cand_[e.idx].total = stored_float(opt_.max_shape_change);
-            ++report_.refused_collapses;
-            ++report_.refused_by_reason[0];
-            return false;
-        }
+            return refuse(0); // over C_MAX
         cand_[e.idx] = {c.position, total, stored_float(c.shape_change), std::uint8_t(c.halfedge.idx & 1u)};
         key = EdgeKey::make(log_weight(l), total, e.idx);
         return true;
@@ -578,6 +576,7 @@ private:
     const NormalizeOptions& opt_;
     CollapseRules rules_;
     double lmin_ = 0, lmax_ = 0;
+    double edges_at_l0_ = 0; // see edges_at_resolution()
     std::size_t cap_ = 0;
     std::size_t ops_ = 0;
     double feature_cos_ = 0;
@@ -638,21 +637,20 @@ NormalizeReport normalize(SurfaceMesh& mesh, const NormalizeOptions& options)
                 throw InvalidArgument(why);
             }
         }
-        // The median can hide most of the area: a few large faces among
-        // many small ones would be split into far more faces than it says.
-        const double faces = faces_at_resolution(surface_area(mesh), options.resolution);
-        const double limit = kMaxRefinement * kMaxRefinement * double(std::max<std::size_t>(1, mesh.n_faces()));
-        if (faces > limit)
-        {
-            char why[256];
-            std::snprintf(why, sizeof why,
-                          "resolution (L0) %g would make about %.3g faces of the mesh's area (over %g times its "
-                          "%zu faces): refine in steps",
-                          options.resolution, faces, kMaxRefinement * kMaxRefinement, mesh.n_faces());
-            throw InvalidArgument(why);
-        }
     }
-    Normalizer n(mesh, options);
+    // The median can hide most of the area: a few large faces among many
+    // small ones would be split into far more faces than it says.
+    const double faces_at_l0 = faces_at_resolution(surface_area(mesh), options.resolution);
+    if (faces_at_l0 > kMaxRefinement * kMaxRefinement * double(std::max<std::size_t>(1, mesh.n_faces())))
+    {
+        char why[256];
+        std::snprintf(why, sizeof why,
+                      "resolution (L0) %g would make about %.3g faces of the mesh's area (over %g times its "
+                      "%zu faces): refine in steps",
+                      options.resolution, faces_at_l0, kMaxRefinement * kMaxRefinement, mesh.n_faces());
+        throw InvalidArgument(why);
+    }
+    Normalizer n(mesh, options, faces_at_l0);
     return n.run();
 }
 
