@@ -26,19 +26,17 @@ target_compile_options(meshres_warnings INTERFACE -Wall -Wextra -Wpedantic)
 # unrounded, and a degenerate face got through (core/geometry/float_store.h
 # has the four-line case). Loop vectorization is not affected. Our own
 # targets only (PRIVATE everywhere).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(meshres_warnings INTERFACE -fno-tree-slp-vectorize)
-endif()
-# Vectorized all the same, because they measured slower without: the
-# normalizer by 17% (bench_normalize on the 1M-triangle sphere, median of 6:
-# 3.67 s against 3.14) and the Hausdorff measure by 13% (the same sphere,
-# 5.25-5.78 s against 4.45-5.15, 6 runs each). Their float32 roundings go
-# through stored_float() (float_store.h); surface_mesh.cpp, bvh.cpp and
-# hausdorff.cpp have none. The later flag wins. tests/test_float_store.cpp
-# is built the same way and checks the rounding.
+# MESHRES_SLP_SOURCES are vectorized all the same, because they measured
+# slower without: the normalizer by 17% (bench_normalize on the 1M-triangle
+# sphere, median of 6: 3.67 s against 3.14) and the Hausdorff measure by 13%
+# (the same sphere, 5.25-5.78 s against 4.45-5.15, 6 runs each). Their
+# float32 roundings go through stored_float() (float_store.h); surface_mesh.cpp,
+# bvh.cpp and hausdorff.cpp have none. The later flag wins.
+# tests/test_float_store.cpp is built the same way and checks the rounding.
 set(MESHRES_SLP_SOURCES core/normalize/shape_change.cpp core/normalize/normalizer.cpp core/surface_mesh.cpp
     core/geometry/bvh.cpp core/metrics/hausdorff.cpp)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(meshres_warnings INTERFACE -fno-tree-slp-vectorize)
   set_source_files_properties(${MESHRES_SLP_SOURCES} tests/test_float_store.cpp PROPERTIES COMPILE_OPTIONS -ftree-slp-vectorize)
 endif()
 if(MESHRES_SANITIZE)

@@ -70,6 +70,10 @@ IndexedMesh load_mesh(const std::string& path, bool quiet);
 /// \throws InvalidArgument.
 void check_mesh_output_path(const std::string& path);
 
+/// \throws InvalidArgument when `path` has a mesh file's extension, is a
+/// directory, or is the file `input`.
+void check_stream_output_path(const std::string& path, const std::string& input);
+
 /// Runs `work` on the mesh read from `path`; an InvalidArgument it throws
 /// (a target the mesh cannot take, such as one far below its resolution)
 /// comes out naming the file.
@@ -85,9 +89,6 @@ auto on_input(const std::string& path, Work&& work)
         throw InvalidArgument(path + ": " + e.what());
     }
 }
-/// \throws InvalidArgument when `path` has a mesh file's extension, is a
-/// directory, or is the file `input`.
-void check_stream_output_path(const std::string& path, const std::string& input);
 
 /// Everything `meshres stats --json` reports about one mesh.
 nlohmann::ordered_json mesh_stats_json(const IndexedMesh& mesh);
