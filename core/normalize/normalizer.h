@@ -63,7 +63,7 @@ struct NormalizeOptions
     double order_tolerance = 0.01;
     /// Hard cap on applied operations (0 = none). Whatever it is, each
     /// round's queue drain also stops after 8 × E + 1024 operations, E the
-    /// larger of its starting edges and the edges of the mesh's area in
+    /// larger of its starting edges and the edges of the input's area in
     /// equilateral triangles of side L0 (at most kMaxRefinement² times the
     /// starting edges). Reached only by pathological input; the report says so.
     std::size_t max_operations = 0;
