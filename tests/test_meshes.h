@@ -1,13 +1,36 @@
 #pragma once
-// Small analytic meshes shared by the metric and geometry tests.
+// Small analytic meshes shared by the tests.
 
 #include "core/indexed_mesh.h"
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <numbers>
 
 namespace meshres::test {
+
+/// nx × ny quads over [0, sx] × [0, sy] at height z, each split along its
+/// (i, j)-(i+1, j+1) diagonal into two counter-clockwise triangles (seen
+/// from +z); `keep(i, j)` can drop quad (i, j).
+inline IndexedMesh grid(int nx, int ny, double sx = 1.0, double sy = 1.0, double z = 0.0,
+                        const std::function<bool(int, int)>& keep = nullptr)
+{
+    IndexedMesh m;
+    for (int j = 0; j <= ny; ++j)
+        for (int i = 0; i <= nx; ++i)
+            m.positions.emplace_back(float(sx * i / nx), float(sy * j / ny), float(z));
+    const auto v = [&](int i, int j) { return std::uint32_t(j * (nx + 1) + i); };
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i)
+        {
+            if (keep && !keep(i, j))
+                continue;
+            m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+            m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+        }
+    return m;
+}
 
 /// A UV sphere: poles plus (rings - 1) x segments vertices, outward normals.
 inline IndexedMesh uv_sphere(int rings, int segments, double radius = 1.0)

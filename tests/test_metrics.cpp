@@ -30,26 +30,7 @@ using Eigen::Vector3f;
 
 namespace {
 
-// nx × ny quads over [0, sx] × [0, sy] at height z, each split into two
-// counter-clockwise triangles; `keep(i, j)` can drop quad (i, j).
-IndexedMesh grid(int nx, int ny, double sx = 1.0, double sy = 1.0, double z = 0.0,
-                 const std::function<bool(int, int)>& keep = nullptr)
-{
-    IndexedMesh m;
-    for (int j = 0; j <= ny; ++j)
-        for (int i = 0; i <= nx; ++i)
-            m.positions.emplace_back(float(sx * i / nx), float(sy * j / ny), float(z));
-    const auto v = [&](int i, int j) { return std::uint32_t(j * (nx + 1) + i); };
-    for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < nx; ++i)
-        {
-            if (keep && !keep(i, j))
-                continue;
-            m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
-            m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
-        }
-    return m;
-}
+using test::grid;
 
 IndexedMesh torus(int n, int m, double R = 2.0, double r = 0.5)
 {

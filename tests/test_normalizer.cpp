@@ -11,6 +11,7 @@
 #include "core/normalize/normalizer.h"
 #include "core/surface_mesh.h"
 #include "tests/mesh_compare.h"
+#include "tests/test_meshes.h"
 #include "tools/generators/generators.h"
 
 #include <Eigen/Geometry>
@@ -378,18 +379,7 @@ TEST_SUITE("normalizer")
         // square of side 1 (2 faces): the median edge is 0.01, so L0 = 0.001
         // is within kMaxRefinement of it, but the big square alone would
         // take about 2.3 million faces, 11,000 times the 202 there are.
-        IndexedMesh mesh;
-        const int n = 10;
-        for (int j = 0; j <= n; ++j)
-            for (int i = 0; i <= n; ++i)
-                mesh.positions.emplace_back(0.01f * float(i), 0.01f * float(j), 0.0f);
-        auto at = [&](int i, int j) { return std::uint32_t(j * (n + 1) + i); };
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i)
-            {
-                mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-                mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
-            }
+        IndexedMesh mesh = test::grid(10, 10, 0.1, 0.1);
         const std::uint32_t b = std::uint32_t(mesh.positions.size());
         for (const auto& p : {Eigen::Vector3f(2, 0, 0), Eigen::Vector3f(3, 0, 0), Eigen::Vector3f(3, 1, 0),
                               Eigen::Vector3f(2, 1, 0)})
@@ -412,7 +402,8 @@ TEST_SUITE("normalizer")
             CHECK(std::string(e.what()).find("faces of the mesh's area") != std::string::npos);
         }
         CHECK(m.n_faces() == mesh.n_faces()); // untouched
-        // Ten times coarser, the same mesh is accepted (about 23,000 faces).
+        // Ten times coarser, the same mesh is accepted: its area asks for about
+        // 23,000 faces (measured output 33,030).
         o.resolution = 0.01;
         o.spread = 0.005;
         const NormalizeReport r = normalize(m, o);

@@ -6,6 +6,7 @@
 #include "core/mesh_arrays.h"
 #include "core/surface_mesh.h"
 #include "tests/mesh_compare.h"
+#include "tests/test_meshes.h"
 #include "tools/generators/generators.h"
 
 #include <doctest/doctest.h>
@@ -21,21 +22,8 @@ using namespace meshres;
 
 namespace {
 
-IndexedMesh grid(int n, int m)
-{
-    IndexedMesh g;
-    for (int j = 0; j <= m; ++j)
-        for (int i = 0; i <= n; ++i)
-            g.positions.emplace_back(float(i), float(j), 0.0f);
-    auto id = [&](int i, int j) { return std::uint32_t(j * (n + 1) + i); };
-    for (int j = 0; j < m; ++j)
-        for (int i = 0; i < n; ++i)
-        {
-            g.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-            g.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-        }
-    return g;
-}
+// n × m unit squares.
+IndexedMesh grid(int n, int m) { return test::grid(n, m, n, m); }
 
 IndexedMesh octahedron()
 {
