@@ -596,7 +596,7 @@ GridPoint shifted_mirror(const GridPoint& c, const GridPoint& a, const FanPlane&
 class PlacementStar
 {
 public:
-    /// g's fan faces are computed four at a time (GCC/Clang vector
+    /// Both fans' faces are computed four at a time (GCC/Clang vector
     /// extensions: SSE on x86-64, NEON on ARM, scalar elsewhere, each lane
     /// IEEE f32 like the scalar code).
     using F4 = float __attribute__((vector_size(16)));
@@ -604,58 +604,37 @@ public:
 
     PlacementStar(const std::array<std::int32_t, 3>* grid, const std::uint32_t* ids, int n, int il, int ir,
                   const GridPoint& a, std::vector<float>& scratch)
-        : grid_(grid), ids_(ids), n_(n)
     {
-        for (int k = 0; k < 3; ++k)
-            a_[k] = a[k];
+        // The ring relative to a, each entry converted once (an exact integer
+        // difference, then f32), as x, y, z arrays holding the ring twice, so
+        // that a chain of corners that wraps is one run; the padding lets a
+        // last partial group of four faces read past the run.
+        const std::size_t len = 2 * std::size_t(n) + 8;
+        if (scratch.size() < 3 * len)
+            scratch.resize(3 * len);
+        float* x = scratch.data();
+        float* y = x + len;
+        float* z = y + len;
+        for (int i = 0; i < n; ++i)
+        {
+            const auto& q = grid[ids[i]];
+            x[i] = x[n + i] = float(std::int64_t(q[0]) - a[0]);
+            y[i] = y[n + i] = float(std::int64_t(q[1]) - a[1]);
+            z[i] = z[n + i] = float(std::int64_t(q[2]) - a[2]);
+        }
+        for (float* run : {x, y, z})
+            std::fill(run + 2 * n, run + len, 0.0f);
         // Chains of ring indices [first, last], clockwise; a boundary
         // vertex's ring does not wrap.
         const int fixed_first = ir >= 0 ? ir : 0, fixed_last = il >= 0 ? il : n - 1;
         faces_ = (il >= 0) + (ir >= 0); // the wings: no offset, but in the mean
-        // a's fan: the sum of n nᵀ, as u uᵀ / |u|² (u = the cross product).
-        for (int i = fixed_first; i != fixed_last; i = next(i))
-        {
-            float p[3], q[3], u[3];
-            at(i, p);
-            at(next(i), q);
-            u[0] = p[1] * q[2] - p[2] * q[1];
-            u[1] = p[2] * q[0] - p[0] * q[2];
-            u[2] = p[0] * q[1] - p[1] * q[0];
-            const float uu = (u[0] * u[0] + u[1] * u[1]) + u[2] * u[2];
-            if (!(uu > 0.0f))
-                continue;
-            const float w[3] = {u[0] / uu, u[1] / uu, u[2] / uu};
-            fixed_[0] += w[0] * u[0];
-            fixed_[1] += w[0] * u[1];
-            fixed_[2] += w[0] * u[2];
-            fixed_[3] += w[1] * u[1];
-            fixed_[4] += w[1] * u[2];
-            fixed_[5] += w[2] * u[2];
-            ++faces_;
-        }
-        // g's fan: its corners as x, y, z arrays, padded to whole vectors
-        // with copies of the last corner (faces without area do not count).
+        add_fixed_fan(x + fixed_first, y + fixed_first, z + fixed_first, (fixed_last - fixed_first + n) % n);
+        // g's fan: the corners from kept_first to kept_last.
         const int kept_first = il >= 0 ? il : 0, kept_last = ir >= 0 ? ir : n - 1;
-        int corners = 1;
-        for (int i = kept_first; i != kept_last; i = next(i))
-            ++corners;
-        fan_faces_ = corners - 1;
-        stride_ = (fan_faces_ + 3) / 4 * 4 + 4; // faces j..j+3 read corners j..j+4
-        if (scratch.size() < 3 * std::size_t(stride_))
-            scratch.resize(3 * std::size_t(stride_));
-        float* corner = scratch.data();
-        fan_ = corner;
-        float p[3] = {0, 0, 0};
-        for (int j = 0, i = kept_first; j < stride_; ++j)
-        {
-            if (j < corners)
-            {
-                at(i, p);
-                i = next(i);
-            }
-            for (int k = 0; k < 3; ++k)
-                corner[k * stride_ + j] = p[k];
-        }
+        fan_faces_ = (kept_last - kept_first + n) % n;
+        x_ = x + kept_first;
+        y_ = y + kept_first;
+        z_ = z + kept_first;
     }
 
     /// Twice the mean offset of the midpoint of (a, g) from the planes of
@@ -666,9 +645,6 @@ public:
         float sum[3] = {(fixed_[0] * g[0] + fixed_[1] * g[1]) + fixed_[2] * g[2],
                         (fixed_[1] * g[0] + fixed_[3] * g[1]) + fixed_[4] * g[2],
                         (fixed_[2] * g[0] + fixed_[4] * g[1]) + fixed_[5] * g[2]};
-        const float* x = fan_;
-        const float* y = fan_ + stride_;
-        const float* z = fan_ + 2 * stride_;
         const F4 gx = {g[0], g[0], g[0], g[0]}, gy = {g[1], g[1], g[1], g[1]}, gz = {g[2], g[2], g[2], g[2]};
         const F4 zero = {0, 0, 0, 0};
         F4 tx = zero, ty = zero, tz = zero; // face j's terms in lane j mod 4
@@ -676,14 +652,18 @@ public:
         for (int j = 0; j < fan_faces_; j += 4)
         {
             // Faces (p, q) = corners (j, j + 1) .. (j + 3, j + 4).
-            const F4 px = load(x + j), py = load(y + j), pz = load(z + j);
+            const F4 px = load(x_ + j), py = load(y_ + j), pz = load(z_ + j);
             const F4 ex = px - gx, ey = py - gy, ez = pz - gz;
-            const F4 hx = load(x + j + 1) - gx, hy = load(y + j + 1) - gy, hz = load(z + j + 1) - gz;
+            const F4 hx = load(x_ + j + 1) - gx, hy = load(y_ + j + 1) - gy, hz = load(z_ + j + 1) - gz;
             const F4 ux = ey * hz - ez * hy, uy = ez * hx - ex * hz, uz = ex * hy - ey * hx;
             const F4 uu = (ux * ux + uy * uy) + uz * uz;
-            const I4 area = uu > zero; // all ones where the face has area
+            // All ones where the face has area and is one of the fan's (the
+            // lanes past its end read other corners).
+            const I4 area = (uu > zero) & live(j, fan_faces_);
             // n nᵀ (a − p) with a at the origin: u (u·(−p)) / |u|².
             const F4 t = ((zero - ux * px) - uy * py - uz * pz) / uu;
+            // A lane masked out adds ±0, which leaves a sum that starts at +0
+            // as it is: the terms equal those of one face at a time.
             const F4 w = (F4)((I4)t & area);
             tx += w * ux;
             ty += w * uy;
@@ -700,28 +680,52 @@ public:
     }
 
 private:
-    int next(int i) const { return i + 1 == n_ ? 0 : i + 1; }
-    // Ring entry i relative to a: an exact integer difference, then f32.
-    void at(int i, float out[3]) const
-    {
-        const auto& q = grid_[ids_[i]];
-        for (int k = 0; k < 3; ++k)
-            out[k] = float(std::int64_t(q[k]) - a_[k]);
-    }
     static F4 load(const float* p)
     {
         F4 v;
         std::memcpy(&v, p, sizeof v);
         return v;
     }
+    // All ones in the lanes of faces j..j+3 that are below `count`.
+    static I4 live(int j, int count)
+    {
+        const I4 lane = {0, 1, 2, 3};
+        const I4 end = {count - j, count - j, count - j, count - j};
+        return lane < end;
+    }
 
-    const std::array<std::int32_t, 3>* grid_;
-    const std::uint32_t* ids_;
-    int n_;
-    std::int64_t a_[3];
-    int faces_ = 0, fan_faces_ = 0, stride_ = 0;
-    float fixed_[6] = {0, 0, 0, 0, 0, 0}; // a's fan: Σ n nᵀ (xx, xy, xz, yy, yz, zz)
-    const float* fan_ = nullptr;          // g's fan: x, y, z of its corners
+    // a's fan, the `count` faces (corner i, corner i + 1) of the runs x, y,
+    // z: the sum of n nᵀ, as u uᵀ / |u|² (u = the cross product), added face
+    // by face in ring order (f32 sums depend on their order); the products
+    // and quotients four faces at a time.
+    void add_fixed_fan(const float* x, const float* y, const float* z, int count)
+    {
+        const F4 zero = {0, 0, 0, 0};
+        for (int j = 0; j < count; j += 4)
+        {
+            const F4 px = load(x + j), py = load(y + j), pz = load(z + j);
+            const F4 qx = load(x + j + 1), qy = load(y + j + 1), qz = load(z + j + 1);
+            const F4 ux = py * qz - pz * qy, uy = pz * qx - px * qz, uz = px * qy - py * qx;
+            const F4 uu = (ux * ux + uy * uy) + uz * uz;
+            const I4 area = (uu > zero) & live(j, count);
+            const F4 wx = (F4)((I4)(ux / uu) & area), wy = (F4)((I4)(uy / uu) & area),
+                     wz = (F4)((I4)(uz / uu) & area);
+            const F4 terms[6] = {wx * ux, wx * uy, wx * uz, wy * uy, wy * uz, wz * uz};
+            const int lanes = std::min(4, count - j);
+            for (int l = 0; l < lanes; ++l)
+            {
+                if (!area[l])
+                    continue;
+                for (int k = 0; k < 6; ++k)
+                    fixed_[k] += terms[k][l];
+                ++faces_;
+            }
+        }
+    }
+
+    int faces_ = 0, fan_faces_ = 0;
+    float fixed_[6] = {0, 0, 0, 0, 0, 0};         // a's fan: Σ n nᵀ (xx, xy, xz, yy, yz, zz)
+    const float *x_ = nullptr, *y_ = nullptr, *z_ = nullptr; // g's fan: x, y, z of its corners
 };
 
 } // namespace
