@@ -10,6 +10,16 @@ option(MESHRES_BUILD_TESTS "Build the doctest suite" ON)
 option(MESHRES_BUILD_TOOLS "Build the meshres CLI, generators and benchmarks" ON)
 option(MESHRES_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(MESHRES_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+# Install rules and the find_package(meshres) package, by default only when
+# meshres is the top-level project (not when a parent add_subdirectory()s it).
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(MESHRES_TOP_LEVEL ON)
+else()
+  set(MESHRES_TOP_LEVEL OFF)
+endif()
+option(MESHRES_INSTALL "Generate install rules and the meshres CMake package" ${MESHRES_TOP_LEVEL})
+
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(zstd REQUIRED)
@@ -81,7 +91,12 @@ add_library(meshres_core
   # export
   core/export/lod_export.cpp
 )
-target_include_directories(meshres_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Headers are included by their path in the project ("core/io/mesh_io.h");
+# installed, they sit under include/meshres/.
+target_include_directories(meshres_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/meshres>)
+set_target_properties(meshres_core PROPERTIES EXPORT_NAME core)
+add_library(meshres::core ALIAS meshres_core)
 target_compile_features(meshres_core PUBLIC cxx_std_20)
 target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE draco::draco nlohmann_json::nlohmann_json meshres_warnings)
 # normalize() promises the same output on every platform: no contraction
@@ -94,6 +109,10 @@ set_source_files_properties(core/io/tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS
 
 # ---- progressive stream --------------------------------------------------------
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
+# Debian's libxxhash-dev has no CMake package: the found file here, the
+# library by name (-lxxhash) for users of the installed package.
+add_library(meshres_xxhash INTERFACE)
+target_link_libraries(meshres_xxhash INTERFACE $<BUILD_INTERFACE:${XXHASH_LIBRARY}> $<INSTALL_INTERFACE:xxhash>)
 add_library(meshres_stream
   stream/container.cpp
   stream/section_dictionaries.cpp
@@ -106,7 +125,9 @@ add_library(meshres_stream
   stream/reader.cpp
   stream/replayer.cpp
 )
-target_link_libraries(meshres_stream PUBLIC meshres_core PRIVATE zstd::libzstd_shared ${XXHASH_LIBRARY} meshres_warnings)
+target_link_libraries(meshres_stream PUBLIC meshres_core PRIVATE zstd::libzstd_shared meshres_xxhash meshres_warnings)
+set_target_properties(meshres_stream PROPERTIES EXPORT_NAME stream)
+add_library(meshres::stream ALIAS meshres_stream)
 # Predictions are computed in floating point by writer and reader alike:
 # no contraction into FMA, so that every build rounds the same way.
 target_compile_options(meshres_stream PRIVATE -ffp-contract=off)
@@ -187,6 +208,42 @@ if(MESHRES_BUILD_FUZZERS)
   target_link_options(meshres_core INTERFACE -fsanitize=address,undefined)
 endif()
 
+# ---- install: find_package(meshres) gives meshres::core and meshres::stream ----
+if(MESHRES_INSTALL)
+  include(CMakePackageConfigHelpers)
+  # meshres_warnings and meshres_xxhash go along: the static libraries name
+  # them as link-only dependencies (they carry no compile flags to users).
+  install(TARGETS meshres_core meshres_stream meshres_warnings meshres_xxhash EXPORT meshresTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY core stream DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/meshres
+          FILES_MATCHING PATTERN "*.h" PATTERN "tinygltf_config.h" EXCLUDE)
+  if(MESHRES_BUILD_TOOLS)
+    install(TARGETS meshres RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  set(MESHRES_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/meshres)
+  install(EXPORT meshresTargets NAMESPACE meshres:: DESTINATION ${MESHRES_CMAKE_DIR})
+  # The libraries are static by default: their private dependencies are
+  # found again where the package is used.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/meshresConfig.cmake.in [[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 3.3 NO_MODULE)
+find_dependency(zstd)
+find_dependency(draco)
+find_dependency(nlohmann_json 3)
+include("${CMAKE_CURRENT_LIST_DIR}/meshresTargets.cmake")
+check_required_components(meshres)
+]])
+  configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/meshresConfig.cmake.in
+                                ${CMAKE_CURRENT_BINARY_DIR}/meshresConfig.cmake INSTALL_DESTINATION ${MESHRES_CMAKE_DIR})
+  # 0.x: a minor version may change the API.
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/meshresConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/meshresConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/meshresConfigVersion.cmake
+          DESTINATION ${MESHRES_CMAKE_DIR})
+endif()
+
 if(MESHRES_BUILD_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
@@ -221,4 +278,12 @@ if(MESHRES_BUILD_TESTS)
     MESHRES_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     MESHRES_CLI_PATH="$<TARGET_FILE:meshres>")
   add_test(NAME meshres_tests COMMAND meshres_tests)
+  if(MESHRES_INSTALL AND MESHRES_BUILD_TOOLS)
+    # The installed package works for a project of its own (tests/consumer).
+    add_test(NAME install_and_consume
+             COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${CMAKE_BINARY_DIR} -D WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                     -D SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -D GENERATOR=${CMAKE_GENERATOR}
+                     -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D BUILD_TYPE=$<CONFIG>
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/consumer/run.cmake)
+  endif()
 endif()
