@@ -1,22 +1,22 @@
 cmake_minimum_required(VERSION 3.20)
 project(meshres VERSION 0.1.0 LANGUAGES CXX)
 
-# Project-wide settings live on targets; nothing is forced on a parent project.
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
-endif()
-
-option(MESHRES_BUILD_TESTS "Build the doctest suite" ON)
-option(MESHRES_BUILD_TOOLS "Build the meshres CLI, generators and benchmarks" ON)
-option(MESHRES_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
-option(MESHRES_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
-# Install rules and the find_package(meshres) package, by default only when
-# meshres is the top-level project (not when a parent add_subdirectory()s it).
+# Project-wide settings live on targets; nothing is forced on a parent project
+# (one that add_subdirectory()s meshres gets the libraries, and the tests,
+# tools and install rules only if it asks for them).
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
   set(MESHRES_TOP_LEVEL ON)
 else()
   set(MESHRES_TOP_LEVEL OFF)
 endif()
+if(MESHRES_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MESHRES_BUILD_TESTS "Build the doctest suite" ${MESHRES_TOP_LEVEL})
+option(MESHRES_BUILD_TOOLS "Build the meshres CLI, generators and benchmarks" ${MESHRES_TOP_LEVEL})
+option(MESHRES_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(MESHRES_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(MESHRES_INSTALL "Generate install rules and the meshres CMake package" ${MESHRES_TOP_LEVEL})
 
 include(GNUInstallDirs)
