@@ -707,7 +707,7 @@ private:
             const F4 qx = load(x + j + 1), qy = load(y + j + 1), qz = load(z + j + 1);
             const F4 ux = py * qz - pz * qy, uy = pz * qx - px * qz, uz = px * qy - py * qx;
             const F4 uu = (ux * ux + uy * uy) + uz * uz;
-            const I4 area = (uu > zero) & live(j, count);
+            const I4 area = uu > zero; // lanes past `count` are not read below
             const F4 wx = (F4)((I4)(ux / uu) & area), wy = (F4)((I4)(uy / uu) & area),
                      wz = (F4)((I4)(uz / uu) & area);
             const F4 terms[6] = {wx * ux, wx * uy, wx * uz, wy * uy, wy * uz, wz * uz};

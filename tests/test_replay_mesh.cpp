@@ -172,9 +172,10 @@ TEST_SUITE("replay mesh")
     TEST_CASE("a mirrored kept vertex is predicted by inverting equation 4, within a few grid steps")
     {
         // The normalizer's own equation-4 collapse (evaluate_collapse) of an
-        // edge (a, b) whose star is a ring of 8 on a unit sphere (or, every
-        // fourth trial, on its tangent plane), turned every way, with the
-        // edge and the ring jittered. The split that undoes it knows c (the
+        // edge (a, b) whose star is a ring of 6 to 10 on a unit sphere (or,
+        // every fourth trial, on its tangent plane), turned every way, with
+        // the edge and the ring jittered: fans of 3 to 5 faces, which the
+        // inversion takes four at a time. The split that undoes it knows c (the
         // collapse's point), a (the new vertex) and the ring: inverting
         // equation 4 must find b to within grid rounding where the mirror
         // image, even shifted along the normal, misses by the sagitta.
@@ -195,22 +196,23 @@ TEST_SUITE("replay mesh")
                 const Eigen::Vector3d in_plane = c0 + x * t1 + y * t2;
                 return flat ? in_plane : Eigen::Vector3d(in_plane.normalized());
             };
+            const int n = 6 + trial % 5, half = n / 2; // ring size; a's faces
             const double d = 0.08 * (1.0 + 0.3 * jitter(rng));
             IndexedMesh star;
             star.positions.push_back(at(-d, 0.02 * jitter(rng)).cast<float>()); // a
             star.positions.push_back(at(d, 0.02 * jitter(rng)).cast<float>());  // b
-            for (int j = 0; j < 8; ++j)
+            for (int j = 0; j < n; ++j)
             {
-                const double theta = j * M_PI / 4 + 0.1 * jitter(rng), rho = 0.2 * (1.0 + 0.15 * jitter(rng));
+                const double theta = j * 2 * M_PI / n + 0.1 * jitter(rng), rho = 0.2 * (1.0 + 0.15 * jitter(rng));
                 star.positions.push_back(at(rho * std::cos(theta), rho * std::sin(theta)).cast<float>());
             }
-            auto r = [](int j) { return std::uint32_t(2 + (j % 8)); };
-            for (int j = 2; j < 6; ++j)
-                star.triangles.push_back({0, r(j), r(j + 1)}); // a's fan: ring 2..6
-            for (int j = 6; j < 10; ++j)
-                star.triangles.push_back({1, r(j), r(j + 1)}); // b's fan: ring 6..10 (2)
+            auto r = [n](int j) { return std::uint32_t(2 + (j % n)); };
+            for (int j = 2; j < 2 + half; ++j)
+                star.triangles.push_back({0, r(j), r(j + 1)}); // a's fan: ring 2..2 + half
+            for (int j = 2 + half; j < 2 + n; ++j)
+                star.triangles.push_back({1, r(j), r(j + 1)}); // b's fan: on to ring n + 2 (2)
             star.triangles.push_back({0, 1, r(2)});             // the wings
-            star.triangles.push_back({1, 0, r(6)});
+            star.triangles.push_back({1, 0, r(2 + half)});
             const SurfaceMesh before = build_surface_mesh(star);
             const Halfedge ab = before.find_halfedge(Vertex(0), Vertex(1));
             REQUIRE(ab.is_valid());
@@ -222,15 +224,15 @@ TEST_SUITE("replay mesh")
             // edge spans about 300 grid steps, as coarse levels' edges do.
             IndexedMesh fan;
             fan.positions.push_back(cand.position);
-            for (int j = 0; j < 8; ++j)
+            for (int j = 0; j < n; ++j)
                 fan.positions.push_back(star.positions[r(j)]);
-            for (std::uint32_t j = 0; j < 8; ++j)
-                fan.triangles.push_back({0, 1 + j, 1 + (j + 1) % 8});
+            for (std::uint32_t j = 0; j < std::uint32_t(n); ++j)
+                fan.triangles.push_back({0, 1 + j, 1 + (j + 1) % std::uint32_t(n)});
             const Quantization q = Quantization::over_box(12, Eigen::Vector3f::Constant(-1.5f), Eigen::Vector3f::Constant(1.5f));
             ReplayMesh inverted = replay_mesh_on_grid(fan, q, SplitPrediction::mirror, true),
                        mirrored = replay_mesh_on_grid(fan, q, SplitPrediction::mirror, false);
             // a's side of the ring: the new vertex takes kept's edges after
-            // the right wing (ring vertex 6) and before the left (ring 2).
+            // the right wing (ring vertex 2 + half) and before the left (2).
             const auto ring = inverted.ring(Vertex(0));
             mirrored.ring(Vertex(0));
             int il = -1, ir = -1;
@@ -238,7 +240,7 @@ TEST_SUITE("replay mesh")
             {
                 const Vertex w = inverted.mesh().to_vertex(ring[i]);
                 il = w == Vertex(1 + 2) ? int(i) : il;
-                ir = w == Vertex(1 + 6) ? int(i) : ir;
+                ir = w == Vertex(1 + (2 + half) % n) ? int(i) : ir;
             }
             REQUIRE((il >= 0 && ir >= 0));
             const FanPlane plane = inverted.fan_plane();
