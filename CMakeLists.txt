@@ -242,6 +242,30 @@ check_required_components(meshres)
                                    COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/meshresConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/meshresConfigVersion.cmake
           DESTINATION ${MESHRES_CMAKE_DIR})
+  # pkg-config, for builds without CMake: `pkg-config --cflags --libs meshres`
+  # (plus -std=c++20). The prefix is found from the file's own place, so
+  # `cmake --install --prefix` can put it anywhere; the dependencies are
+  # public because the libraries are static.
+  file(RELATIVE_PATH MESHRES_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+  string(REGEX REPLACE "/$" "" MESHRES_PC_TO_PREFIX "${MESHRES_PC_TO_PREFIX}")
+  set(MESHRES_PC_LIBS_EXTRA "")
+  if(MESHRES_SANITIZE OR MESHRES_BUILD_FUZZERS)
+    set(MESHRES_PC_LIBS_EXTRA " -fsanitize=address,undefined") # the libraries need the runtimes
+  endif()
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/meshres.pc.in [[
+prefix=${pcfiledir}/@MESHRES_PC_TO_PREFIX@
+libdir=${prefix}/@CMAKE_INSTALL_LIBDIR@
+includedir=${prefix}/@CMAKE_INSTALL_INCLUDEDIR@
+
+Name: meshres
+Description: Resolution control of triangle meshes (Johnson & Hebert 1998) and progressive streams
+Version: @PROJECT_VERSION@
+Requires: eigen3 draco libzstd libxxhash
+Libs: -L${libdir} -lmeshres_stream -lmeshres_core@MESHRES_PC_LIBS_EXTRA@
+Cflags: -I${includedir}/meshres
+]])
+  configure_file(${CMAKE_CURRENT_BINARY_DIR}/meshres.pc.in ${CMAKE_CURRENT_BINARY_DIR}/meshres.pc @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/meshres.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 endif()
 
 if(MESHRES_BUILD_TESTS)
@@ -283,7 +307,7 @@ if(MESHRES_BUILD_TESTS)
     add_test(NAME install_and_consume
              COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${CMAKE_BINARY_DIR} -D WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                      -D SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -D GENERATOR=${CMAKE_GENERATOR}
-                     -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D BUILD_TYPE=$<CONFIG>
+                     -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D BUILD_TYPE=$<CONFIG> -D LIBDIR=${CMAKE_INSTALL_LIBDIR}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/consumer/run.cmake)
   endif()
 endif()
