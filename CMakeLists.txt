@@ -302,7 +302,7 @@ if(MESHRES_BUILD_TESTS)
     MESHRES_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
     MESHRES_CLI_PATH="$<TARGET_FILE:meshres>")
   add_test(NAME meshres_tests COMMAND meshres_tests)
-  if(MESHRES_INSTALL AND MESHRES_BUILD_TOOLS)
+  if(MESHRES_INSTALL)
     # The installed package works for a project of its own (tests/consumer).
     add_test(NAME install_and_consume
              COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${CMAKE_BINARY_DIR} -D WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
