@@ -305,7 +305,7 @@ if(MESHRES_BUILD_TESTS)
   if(MESHRES_INSTALL)
     # The installed package works for a project of its own (tests/consumer).
     add_test(NAME install_and_consume
-             COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${CMAKE_BINARY_DIR} -D WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+             COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR} -D WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                      -D SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -D GENERATOR=${CMAKE_GENERATOR}
                      -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D BUILD_TYPE=$<CONFIG> -D LIBDIR=${CMAKE_INSTALL_LIBDIR}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/consumer/run.cmake)
