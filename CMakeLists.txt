@@ -95,7 +95,9 @@ add_library(meshres_core
 # installed, they sit under include/meshres/.
 target_include_directories(meshres_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/meshres>)
-set_target_properties(meshres_core PROPERTIES EXPORT_NAME core)
+# With BUILD_SHARED_LIBS: libmeshres_core.so.0.1 (0.x: a minor version may break the ABI).
+set_target_properties(meshres_core PROPERTIES EXPORT_NAME core VERSION ${PROJECT_VERSION}
+                                              SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 add_library(meshres::core ALIAS meshres_core)
 target_compile_features(meshres_core PUBLIC cxx_std_20)
 target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE draco::draco nlohmann_json::nlohmann_json meshres_warnings)
@@ -126,7 +128,8 @@ add_library(meshres_stream
   stream/replayer.cpp
 )
 target_link_libraries(meshres_stream PUBLIC meshres_core PRIVATE zstd::libzstd_shared meshres_xxhash meshres_warnings)
-set_target_properties(meshres_stream PROPERTIES EXPORT_NAME stream)
+set_target_properties(meshres_stream PROPERTIES EXPORT_NAME stream VERSION ${PROJECT_VERSION}
+                                                SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 add_library(meshres::stream ALIAS meshres_stream)
 # Predictions are computed in floating point by writer and reader alike:
 # no contraction into FMA, so that every build rounds the same way.
@@ -135,7 +138,8 @@ target_compile_options(meshres_stream PRIVATE -ffp-contract=off)
 if(MESHRES_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)
   # ---- synthetic data generators (the paper's four kinds of data) ----------
-  add_library(meshres_generators
+  # Static even with BUILD_SHARED_LIBS: the CLI's and the tests' own code, never installed.
+  add_library(meshres_generators STATIC
     tools/generators/cube.cpp
     tools/generators/blob.cpp
     tools/generators/range_image.cpp
@@ -219,6 +223,9 @@ if(MESHRES_INSTALL)
   install(DIRECTORY core stream DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/meshres
           FILES_MATCHING PATTERN "*.h" PATTERN "tinygltf_config.h" EXCLUDE)
   if(MESHRES_BUILD_TOOLS)
+    # Shared libraries are found next to the installed CLI, wherever the prefix is.
+    file(RELATIVE_PATH MESHRES_BIN_TO_LIB /${CMAKE_INSTALL_BINDIR} /${CMAKE_INSTALL_LIBDIR})
+    set_target_properties(meshres PROPERTIES INSTALL_RPATH "$ORIGIN/${MESHRES_BIN_TO_LIB}")
     install(TARGETS meshres RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
   set(MESHRES_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/meshres)
