@@ -95,9 +95,7 @@ add_library(meshres_core
 # installed, they sit under include/meshres/.
 target_include_directories(meshres_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/meshres>)
-# With BUILD_SHARED_LIBS: libmeshres_core.so.0.1 (0.x: a minor version may break the ABI).
-set_target_properties(meshres_core PROPERTIES EXPORT_NAME core VERSION ${PROJECT_VERSION}
-                                              SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+set_target_properties(meshres_core PROPERTIES EXPORT_NAME core)
 add_library(meshres::core ALIAS meshres_core)
 target_compile_features(meshres_core PUBLIC cxx_std_20)
 target_link_libraries(meshres_core PUBLIC Eigen3::Eigen PRIVATE draco::draco nlohmann_json::nlohmann_json meshres_warnings)
@@ -128,8 +126,10 @@ add_library(meshres_stream
   stream/replayer.cpp
 )
 target_link_libraries(meshres_stream PUBLIC meshres_core PRIVATE zstd::libzstd_shared meshres_xxhash meshres_warnings)
-set_target_properties(meshres_stream PROPERTIES EXPORT_NAME stream VERSION ${PROJECT_VERSION}
-                                                SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+set_target_properties(meshres_stream PROPERTIES EXPORT_NAME stream)
+# With BUILD_SHARED_LIBS: libmeshres_core.so.0.1 (0.x: a minor version may break the ABI).
+set_target_properties(meshres_core meshres_stream PROPERTIES VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 add_library(meshres::stream ALIAS meshres_stream)
 # Predictions are computed in floating point by writer and reader alike:
 # no contraction into FMA, so that every build rounds the same way.
